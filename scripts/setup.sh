@@ -17,11 +17,14 @@ if ! command -v cargo >/dev/null 2>&1; then
 fi
 export PATH="$HOME/.cargo/bin:$PATH"
 
-if rustup target list --installed | grep -qx wasm32-unknown-unknown; then
-  log "wasm32-unknown-unknown target: present"
-else
-  log "adding the wasm32-unknown-unknown target"; rustup target add wasm32-unknown-unknown
-fi
+# wasm32-unknown-unknown: the browser package; wasm32-wasip1: benchmarks as WebAssembly under Node.
+for target in wasm32-unknown-unknown wasm32-wasip1; do
+  if rustup target list --installed | grep -qx "$target"; then
+    log "$target target: present"
+  else
+    log "adding the $target target"; rustup target add "$target"
+  fi
+done
 
 if [ "$(wasm-pack --version 2>/dev/null)" = "wasm-pack $WASM_PACK_VERSION" ]; then
   log "wasm-pack $WASM_PACK_VERSION: present"

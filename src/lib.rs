@@ -4,11 +4,11 @@
 //! from clothed 3D scan sequences" (CVPR 2017, "BUFF"). The core (everything but `web` and
 //! `render`) is plain Rust that runs natively and in WebAssembly; data flows one way:
 //! `io` -> model/geometry -> fitting -> pipeline -> outputs. The web bindings and the renderer are
-//! leaves that only exist on `wasm32` and that the core never imports.
+//! leaves that only exist in the browser build (`wasm32-unknown-unknown`) and that the core never imports.
 
 pub mod io;
 
-#[cfg(target_arch = "wasm32")]
+#[cfg(all(target_arch = "wasm32", target_os = "unknown"))]
 pub mod render;
-#[cfg(target_arch = "wasm32")]
+#[cfg(all(target_arch = "wasm32", target_os = "unknown"))]
 pub mod web;
