@@ -1,5 +1,5 @@
 //! Reading and writing scans: the PLY format, frame sequences, and unit / up-axis conventions.
 
 pub mod convention;
-// pub mod ply; (lands with the PLY reader)
+pub mod ply;
 pub mod sequence;

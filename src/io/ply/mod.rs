@@ -1,6 +1,9 @@
 //! The PLY polygon file format (Turk 1994): a header-driven reader for every variant scanners
 //! write, and a writer (binary little-endian by default, or ascii) whose output reads back exactly.
 
+mod ascii;
+mod binary;
+mod decode;
 mod error;
 mod header;
 mod read;
