@@ -147,7 +147,7 @@ impl Values for LineReader<'_> {
                 return Err(PlyError::new(
                     PlyErrorKind::Truncated,
                     self.base + self.body.len(),
-                    Some(self.line_no),
+                    Some(self.line_no + 1),
                     format!(
                         "the file ends after {index} of {} `{}` elements",
                         self.count, self.element

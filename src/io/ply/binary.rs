@@ -213,10 +213,10 @@ impl<O: ByteOrder> Values for Cursor<'_, O> {
             return Err(self.error(
                 PlyErrorKind::BadListCount,
                 format!(
-                    "list of {n} {} values in `{}` element {} is longer than the {left} bytes left",
+                    "a list of {n} {} values needs {} bytes, only {left} remain \
+                     (corrupt count or truncated file)",
                     item.name(),
-                    self.element,
-                    self.index
+                    n.saturating_mul(item.size()),
                 ),
             ));
         }
