@@ -838,6 +838,18 @@ fn bad_face_indices() {
     );
 }
 
+#[test]
+fn empty_faces_reserve_no_more_than_the_body_holds() {
+    let header = format!(
+        "element vertex 4\n{XYZ}element face 100000\nproperty list uchar int vertex_indices\n"
+    );
+    let mut bytes = file(Format::BinaryLittleEndian, &header, &square_rows());
+    bytes.extend(vec![0u8; 100_000]);
+    let f = read_ok(&bytes);
+    assert!(f.mesh.triangles.capacity() <= bytes.len() / 13);
+    assert_eq!(f.warnings, [PlyWarning::ShortFaces { dropped: 100_000 }]);
+}
+
 // ---------------------------------------------------------------------------------------------
 // The writer.
 

@@ -1,7 +1,9 @@
 //! Binary bodies, in either byte order: one generic scalar decoder, a fixed-offset fast path for
 //! elements without lists, and a linear cursor for elements with lists.
 
-use super::decode::{walk_element, Action, ElementPlan, Record, Sinks, Target, Values, SLOTS};
+use super::decode::{
+    walk_element, Action, ElementPlan, FaceSink, Record, Sinks, Target, Values, SLOTS,
+};
 use super::error::{PlyError, PlyErrorKind};
 use super::header::{Element, PropertyKind, ScalarType};
 
@@ -53,7 +55,7 @@ impl ByteOrder for BigEndian {
 }
 
 /// The first `N` bytes of `b` (callers guarantee there are that many).
-#[inline]
+#[inline(always)]
 fn array<const N: usize>(b: &[u8]) -> [u8; N] {
     let mut a = [0; N];
     a.copy_from_slice(&b[..N]);
@@ -61,7 +63,7 @@ fn array<const N: usize>(b: &[u8]) -> [u8; N] {
 }
 
 /// Decodes the value of type `ty` at the start of `b`, which holds at least `ty.size()` bytes.
-#[inline]
+#[inline(always)]
 pub(super) fn decode<O: ByteOrder>(ty: ScalarType, b: &[u8]) -> f64 {
     match ty {
         ScalarType::I8 => f64::from(b[0] as i8),
@@ -163,6 +165,7 @@ struct Cursor<'a, O> {
 }
 
 impl<O> Cursor<'_, O> {
+    #[cold]
     fn truncated(&self, need: usize) -> PlyError {
         PlyError::new(
             PlyErrorKind::Truncated,
@@ -207,9 +210,35 @@ impl<O: ByteOrder> Values for Cursor<'_, O> {
         }
     }
 
+    /// Decodes the indices straight from their bytes (their room was checked with the count).
+    fn polygon(
+        &mut self,
+        item: ScalarType,
+        n: usize,
+        faces: &mut FaceSink,
+    ) -> Result<(), PlyError> {
+        let size = item.size();
+        let start = self.pos;
+        let len = n.saturating_mul(size);
+        let bytes = self
+            .body
+            .get(start..start + len)
+            .ok_or_else(|| self.truncated(len))?;
+        // Offsets by multiplication: `chunks_exact` would divide once per face.
+        for k in 0..n {
+            if let Err((kind, message)) = faces.add(k, decode::<O>(item, &bytes[k * size..])) {
+                self.value_at = start + k * size;
+                return Err(self.error(kind, message));
+            }
+        }
+        self.pos += len;
+        faces.end(n);
+        Ok(())
+    }
+
     fn check_list_room(&self, n: usize, item: ScalarType) -> Result<(), PlyError> {
         let left = self.body.len() - self.pos;
-        if n > left / item.size() {
+        if n.checked_mul(item.size()).is_none_or(|len| len > left) {
             return Err(self.error(
                 PlyErrorKind::BadListCount,
                 format!(
@@ -227,6 +256,7 @@ impl<O: ByteOrder> Values for Cursor<'_, O> {
         Ok(())
     }
 
+    #[cold]
     fn error(&self, kind: PlyErrorKind, message: String) -> PlyError {
         PlyError::new(
             kind,

@@ -219,12 +219,15 @@ impl VertexSink {
     }
 }
 
-/// Collects faces, fan-triangulated.
+/// Collects faces, fan-triangulated as their indices arrive.
 pub(super) struct FaceSink {
     pub triangles: Vec<[u32; 3]>,
     /// Faces with fewer than three indices (dropped).
     pub short_faces: usize,
     vertex_count: usize,
+    /// The current face's first and latest index.
+    first: u32,
+    previous: u32,
 }
 
 impl FaceSink {
@@ -234,26 +237,52 @@ impl FaceSink {
             triangles: Vec::with_capacity(count),
             short_faces: 0,
             vertex_count,
+            first: 0,
+            previous: 0,
         }
     }
 
-    /// Validates one decoded index.
-    fn index(&self, value: f64) -> Result<u32, (PlyErrorKind, String)> {
+    /// Validates index number `k` of the current face and emits a triangle from the third on.
+    #[inline]
+    pub fn add(&mut self, k: usize, value: f64) -> Result<(), (PlyErrorKind, String)> {
+        if !(value >= 0.0 && value < self.vertex_count as f64) {
+            return Err(self.bad_index(value));
+        }
+        let index = value as u32;
+        match k {
+            0 => self.first = index,
+            1 => self.previous = index,
+            _ => {
+                self.triangles.push([self.first, self.previous, index]);
+                self.previous = index;
+            }
+        }
+        Ok(())
+    }
+
+    /// Ends a face of `n` indices.
+    #[inline]
+    pub fn end(&mut self, n: usize) {
+        if n < 3 {
+            self.short_faces += 1;
+        }
+    }
+
+    #[cold]
+    fn bad_index(&self, value: f64) -> (PlyErrorKind, String) {
         if value < 0.0 {
-            Err((
+            (
                 PlyErrorKind::NegativeIndex,
                 format!("face index {value} is negative"),
-            ))
-        } else if value >= self.vertex_count as f64 {
-            Err((
+            )
+        } else {
+            (
                 PlyErrorKind::IndexOutOfRange,
                 format!(
                     "face index {value} is past the last of {} vertices",
                     self.vertex_count
                 ),
-            ))
-        } else {
-            Ok(value as u32)
+            )
         }
     }
 }
@@ -272,6 +301,23 @@ pub(super) trait Values {
     fn finish(&mut self) -> Result<(), PlyError>;
     /// An error at the value read last.
     fn error(&self, kind: PlyErrorKind, message: String) -> PlyError;
+
+    /// Reads a face's `n` indices of type `item` into `faces`.
+    fn polygon(
+        &mut self,
+        item: ScalarType,
+        n: usize,
+        faces: &mut FaceSink,
+    ) -> Result<(), PlyError> {
+        for k in 0..n {
+            let value = self.scalar(item)?;
+            faces
+                .add(k, value)
+                .map_err(|(kind, message)| self.error(kind, message))?;
+        }
+        faces.end(n);
+        Ok(())
+    }
 
     /// Decodes a list length prefix and checks it.
     fn list_len(&mut self, count: ScalarType, item: ScalarType) -> Result<usize, PlyError> {
@@ -312,7 +358,7 @@ pub(super) fn walk_element<V: Values>(
                 (PropertyKind::Scalar(t), _) => values.skip(t, 1)?,
                 (PropertyKind::List { count, item }, Action::Indices) => {
                     let n = values.list_len(count, item)?;
-                    read_polygon(values, item, n, &mut sinks.faces)?;
+                    values.polygon(item, n, &mut sinks.faces)?;
                 }
                 (PropertyKind::List { count, item }, _) => {
                     let n = values.list_len(count, item)?;
@@ -324,34 +370,6 @@ pub(super) fn walk_element<V: Values>(
         if plan.target == Target::Vertex {
             sinks.vertices.push(&record);
         }
-    }
-    Ok(())
-}
-
-/// Reads `n` indices of type `item` and fan-triangulates them on the fly.
-fn read_polygon<V: Values>(
-    values: &mut V,
-    item: ScalarType,
-    n: usize,
-    faces: &mut FaceSink,
-) -> Result<(), PlyError> {
-    let (mut first, mut previous) = (0, 0);
-    for k in 0..n {
-        let raw = values.scalar(item)?;
-        let index = faces
-            .index(raw)
-            .map_err(|(kind, message)| values.error(kind, message))?;
-        match k {
-            0 => first = index,
-            1 => previous = index,
-            _ => {
-                faces.triangles.push([first, previous, index]);
-                previous = index;
-            }
-        }
-    }
-    if n < 3 {
-        faces.short_faces += 1;
     }
     Ok(())
 }
@@ -373,16 +391,19 @@ mod tests {
     }
 
     #[test]
-    fn face_indices_are_checked() {
-        let faces = FaceSink::new(0, 3);
-        assert_eq!(faces.index(2.0), Ok(2));
-        assert_eq!(
-            faces.index(-1.0).unwrap_err().0,
-            PlyErrorKind::NegativeIndex
-        );
-        assert_eq!(
-            faces.index(3.0).unwrap_err().0,
-            PlyErrorKind::IndexOutOfRange
-        );
+    fn faces_are_checked_and_fan_triangulated() {
+        let mut faces = FaceSink::new(0, 5);
+        for (k, i) in [0.0, 1.0, 2.0, 3.0, 4.0].into_iter().enumerate() {
+            faces.add(k, i).unwrap();
+        }
+        faces.end(5);
+        faces.add(0, 1.0).unwrap();
+        faces.end(1);
+        assert_eq!(faces.triangles, [[0, 1, 2], [0, 2, 3], [0, 3, 4]]);
+        assert_eq!(faces.short_faces, 1);
+        let kind = |r: Result<(), (PlyErrorKind, String)>| r.unwrap_err().0;
+        assert_eq!(kind(faces.add(0, -1.0)), PlyErrorKind::NegativeIndex);
+        assert_eq!(kind(faces.add(0, 5.0)), PlyErrorKind::IndexOutOfRange);
+        assert_eq!(kind(faces.add(0, f64::NAN)), PlyErrorKind::IndexOutOfRange);
     }
 }

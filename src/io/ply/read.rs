@@ -100,11 +100,11 @@ pub fn read_ply(bytes: &[u8]) -> Result<PlyFile, PlyError> {
     };
     check_sizes(&header, body.len()).map_err(at_header_end)?;
     let mut warnings = Vec::new();
-    let plan = plan(&header, &mut warnings).map_err(at_header_end)?;
+    let plan = plan(&header, body.len(), &mut warnings).map_err(at_header_end)?;
 
     let mut sinks = Sinks {
         vertices: VertexSink::new(plan.layout, plan.vertex_count),
-        faces: FaceSink::new(plan.face_count, plan.vertex_count),
+        faces: FaceSink::new(plan.triangle_reserve, plan.vertex_count),
     };
     let elements = &header.elements;
     let trailing = match header.format {
@@ -192,11 +192,15 @@ struct Plan {
     elements: Vec<ElementPlan>,
     layout: VertexLayout,
     vertex_count: usize,
-    face_count: usize,
+    triangle_reserve: usize,
 }
 
 /// Finds the `vertex` and `face` elements (the first of each name) and plans every element.
-fn plan(header: &Header, warnings: &mut Vec<PlyWarning>) -> Result<Plan, (PlyErrorKind, String)> {
+fn plan(
+    header: &Header,
+    body_len: usize,
+    warnings: &mut Vec<PlyWarning>,
+) -> Result<Plan, (PlyErrorKind, String)> {
     let missing = || {
         (
             PlyErrorKind::MissingProperty,
@@ -222,7 +226,7 @@ fn plan(header: &Header, warnings: &mut Vec<PlyWarning>) -> Result<Plan, (PlyErr
     let mut vertex_plan = Some(vertex_plan);
     let fi = header.elements.iter().position(|e| e.name == "face");
     let mut face_plan = None;
-    let mut face_count = 0;
+    let mut triangle_reserve = 0;
     if let Some(fi) = fi {
         let face = &header.elements[fi];
         let indices = ["vertex_indices", "vertex_index"]
@@ -231,8 +235,13 @@ fn plan(header: &Header, warnings: &mut Vec<PlyWarning>) -> Result<Plan, (PlyErr
         match indices {
             Some(i) => {
                 let property = &face.properties[i];
-                match property.kind {
-                    PropertyKind::List { item, .. } if item.is_integer() => {}
+                let triangle_bytes = match property.kind {
+                    PropertyKind::List { count, item } if item.is_integer() => {
+                        match header.format {
+                            Format::Ascii => "3 0 1 2\n".len(),
+                            _ => count.size() + 3 * item.size(),
+                        }
+                    }
                     _ => {
                         return Err((
                             PlyErrorKind::BadHeader,
@@ -242,9 +251,10 @@ fn plan(header: &Header, warnings: &mut Vec<PlyWarning>) -> Result<Plan, (PlyErr
                             ),
                         ))
                     }
-                }
+                };
                 face_plan = Some(ElementPlan::face(face, i));
-                face_count = face.count;
+                // Faces may be empty lists: reserve no more triangles than the body can hold.
+                triangle_reserve = face.count.min(body_len / triangle_bytes);
             }
             None => warnings.push(PlyWarning::NoFaceIndices),
         }
@@ -268,7 +278,7 @@ fn plan(header: &Header, warnings: &mut Vec<PlyWarning>) -> Result<Plan, (PlyErr
         elements,
         layout,
         vertex_count: vertex.count,
-        face_count,
+        triangle_reserve,
     })
 }
 
