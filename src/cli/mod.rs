@@ -1,5 +1,7 @@
 //! Command-line parsing and dispatch to one module per subcommand.
 
+mod info;
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -12,10 +14,14 @@ struct Cli {
 }
 
 #[derive(Subcommand)]
-enum Command {}
+enum Command {
+    /// Describe PLY files: format, counts, attributes, bounds, detected units and up axis.
+    Info(info::InfoArgs),
+}
 
 /// Parses the command line and runs the subcommand; the exit status says whether all went well.
 pub fn run() -> ExitCode {
-    let cli = Cli::parse();
-    match cli.command {}
+    match Cli::parse().command {
+        Command::Info(args) => info::run(args),
+    }
 }

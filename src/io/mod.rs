@@ -2,4 +2,5 @@
 
 pub mod convention;
 pub mod ply;
+pub mod scan;
 pub mod sequence;
