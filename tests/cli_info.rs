@@ -72,7 +72,7 @@ fn lists_a_folder_in_order_and_reports_the_bad_file() {
         "natural order:\n{stdout}"
     );
     assert!(
-        stdout.contains("missing") && stdout.contains("y"),
+        stdout.contains("the vertex element has no `y` property"),
         "the bad file's reason:\n{stdout}"
     );
     assert!(stdout.contains("binary_little_endian") && stdout.contains("ascii"));
