@@ -2,6 +2,12 @@
 //! and the tests' pixel checks.
 
 use super::gpu::GpuError;
+use std::cell::RefCell;
+use std::rc::Rc;
+use wasm_bindgen::{JsCast, JsValue};
+
+/// How long a readback may take before it is given up (a lost GPU never answers).
+const READBACK_GIVE_UP_MS: f64 = 30_000.0;
 
 /// The colour format of offscreen renders: RGBA bytes as they are written to a PNG.
 pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -68,26 +74,27 @@ impl OffscreenTarget {
     /// `width * height * 4` RGBA bytes without row padding.
     pub async fn read(self, device: &wgpu::Device) -> Result<Vec<u8>, GpuError> {
         let slice = self.buffer.slice(..);
-        let mapped = js_sys::Promise::new(&mut |resolve, reject| {
-            slice.map_async(wgpu::MapMode::Read, move |result| {
-                let outcome = match result {
-                    Ok(()) => resolve.call0(&wasm_bindgen::JsValue::NULL),
-                    Err(e) => reject.call1(
-                        &wasm_bindgen::JsValue::NULL,
-                        &wasm_bindgen::JsValue::from_str(&e.to_string()),
-                    ),
-                };
-                // The promise's own functions do not throw.
-                let _ = outcome;
-            });
+        let outcome: Rc<RefCell<Option<Result<(), String>>>> = Rc::default();
+        let sink = outcome.clone();
+        slice.map_async(wgpu::MapMode::Read, move |result| {
+            *sink.borrow_mut() = Some(result.map_err(|e| e.to_string()));
         });
-        // WebGL2 maps when polled; WebGPU resolves by itself (its poll is a no-op).
-        device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| GpuError(format!("the GPU did not finish: {e}")))?;
-        wasm_bindgen_futures::JsFuture::from(mapped)
-            .await
-            .map_err(|e| GpuError(format!("cannot read the pixels back: {e:?}")))?;
+        // WebGPU maps by itself; WebGL2 maps when polled after its fence has passed, which the
+        // browser only notices between tasks: poll, and yield a task, until it is done.
+        let start = js_sys::Date::now();
+        loop {
+            device
+                .poll(wgpu::PollType::Poll)
+                .map_err(|e| GpuError(format!("the GPU failed: {e}")))?;
+            if let Some(result) = outcome.borrow_mut().take() {
+                result.map_err(|e| GpuError(format!("cannot read the pixels back: {e}")))?;
+                break;
+            }
+            if js_sys::Date::now() - start > READBACK_GIVE_UP_MS {
+                return Err(GpuError("the GPU did not finish the readback".into()));
+            }
+            next_task().await;
+        }
         let (w, h) = self.size;
         let row = (w * 4) as usize;
         let mut pixels = Vec::with_capacity(row * h as usize);
@@ -103,6 +110,29 @@ impl OffscreenTarget {
         self.buffer.unmap();
         Ok(pixels)
     }
+}
+
+/// Resolves in a later task of the event loop (a zero-delay `setTimeout`, in a page or a worker).
+async fn next_task() {
+    let promise = js_sys::Promise::new(&mut |resolve, _| {
+        let set_timeout = js_sys::Reflect::get(&js_sys::global(), &"setTimeout".into())
+            .ok()
+            .and_then(|f| f.dyn_into::<js_sys::Function>().ok());
+        match set_timeout {
+            Some(f) => {
+                if f.call2(&JsValue::NULL, &resolve, &JsValue::from(0))
+                    .is_err()
+                {
+                    let _ = resolve.call0(&JsValue::NULL);
+                }
+            }
+            None => {
+                let _ = resolve.call0(&JsValue::NULL);
+            }
+        }
+    });
+    // The promise never rejects.
+    let _ = wasm_bindgen_futures::JsFuture::from(promise).await;
 }
 
 fn extent((width, height): (u32, u32)) -> wgpu::Extent3d {
