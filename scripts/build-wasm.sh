@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Builds the wasm package the page loads into www/pkg (release, no downloads, no wasm-opt: see
+# DESIGN.md "Toolchain"). Usage: scripts/build-wasm.sh [extra wasm-pack build flags]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export PATH="$HOME/.cargo/bin:$PATH"
+wasm-pack build --target web --release --mode no-install --no-pack --out-dir www/pkg "$@"
+ls -l www/pkg/*.wasm
