@@ -136,6 +136,7 @@ mod tests {
         assert!(!is_ply_name(".ply.txt"));
     }
 
+    #[cfg(not(target_arch = "wasm32"))]
     #[test]
     fn collects_a_folder_in_natural_order() {
         let dir = tempfile::tempdir().unwrap();
