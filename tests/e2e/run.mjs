@@ -1,0 +1,273 @@
+// End-to-end test of the viewer in headless Chromium: serves www/ in-process, drops a synthetic
+// PLY sequence (mm, Z up, one malformed file), and checks what a user would: the frames load in
+// natural order, the convention is detected and shown, the malformed file is named in an
+// error, the picture shows an upright person and changes with the frame slider, and no request
+// leaves 127.0.0.1. Runs on WebGL2 (canvas) and, when the browser has an adapter, on WebGPU
+// (offscreen + readback). Needs the wasm package in www/pkg (`npm run build`).
+//
+// Usage: node tests/e2e/run.mjs   (exit status 0 when every check passed)
+
+import { chromium } from 'playwright-core';
+import { accessSync, constants, existsSync } from 'node:fs';
+import { delimiter, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { serve } from '../../scripts/serve.mjs';
+import { binaryPly, personPoints, truncatedPly } from './person.mjs';
+
+const started = Date.now();
+const WWW = fileURLToPath(new URL('../../www/', import.meta.url));
+const TIMEOUT_MS = 30_000;
+
+const results = [];
+let failures = 0;
+
+function check(name, ok, detail = '') {
+  results.push({ name, ok, detail });
+  if (!ok) failures++;
+  console.log(`${ok ? 'ok  ' : 'FAIL'} ${name}${detail ? ` (${detail})` : ''}`);
+}
+
+function findOnPath(names) {
+  for (const dir of (process.env.PATH || '').split(delimiter)) {
+    for (const name of names) {
+      const full = join(dir, name);
+      try {
+        accessSync(full, constants.X_OK);
+        return full;
+      } catch {
+        // not here
+      }
+    }
+  }
+  return null;
+}
+
+const FRAMES = 3;
+
+/** The frames, deliberately out of order (natural order is frame1, frame2, frame10). */
+function sequence() {
+  const frames = [1, 2, 10].map((num, k) => ({
+    name: `frame${num}.ply`,
+    bytes: binaryPly(personPoints(k, FRAMES), 1000),
+  }));
+  return [frames[2], frames[0], { name: 'broken.ply', bytes: truncatedPly() }, frames[1]];
+}
+
+/** The sequence's height in metres: the extent along Z of every frame together. */
+function sequenceHeight() {
+  const z = Array.from({ length: FRAMES }, (_, k) => personPoints(k, FRAMES).map(({ p }) => p[2])).flat();
+  return Math.max(...z) - Math.min(...z);
+}
+
+/** Pixel statistics: how many differ from the background (the corner pixel) and their box. */
+function analyse({ width, height, data }) {
+  const bg = [data[0], data[1], data[2]];
+  let count = 0;
+  let [x0, y0, x1, y1] = [width, height, -1, -1];
+  for (let y = 0; y < height; y++) {
+    for (let x = 0; x < width; x++) {
+      const o = (y * width + x) * 4;
+      const d = Math.max(Math.abs(data[o] - bg[0]), Math.abs(data[o + 1] - bg[1]), Math.abs(data[o + 2] - bg[2]));
+      if (d > 12) {
+        count++;
+        x0 = Math.min(x0, x);
+        y0 = Math.min(y0, y);
+        x1 = Math.max(x1, x);
+        y1 = Math.max(y1, y);
+      }
+    }
+  }
+  return { count, fraction: count / (width * height), boxW: x1 - x0 + 1, boxH: y1 - y0 + 1, bg };
+}
+
+function differingPixels(a, b) {
+  let n = 0;
+  for (let i = 0; i < a.data.length; i += 4) {
+    if (Math.abs(a.data[i] - b.data[i]) + Math.abs(a.data[i + 1] - b.data[i + 1]) + Math.abs(a.data[i + 2] - b.data[i + 2]) > 24) n++;
+  }
+  return n;
+}
+
+/** The viewer's offscreen render at width x height, read back through the page. */
+async function readPixels(page, width, height) {
+  const { w, h, b64 } = await page.evaluate(
+    async ([width, height]) => {
+      const { width: w, height: h, data } = await window.bodyfuse.readPixels(width, height);
+      let s = '';
+      for (let i = 0; i < data.length; i += 0x8000) s += String.fromCharCode(...data.subarray(i, i + 0x8000));
+      return { w, h, b64: btoa(s) };
+    },
+    [width, height],
+  );
+  return { width: w, height: h, data: Buffer.from(b64, 'base64') };
+}
+
+async function dropFiles(page, files) {
+  await page.evaluate((files) => {
+    const dt = new DataTransfer();
+    for (const { name, b64 } of files) {
+      const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+      dt.items.add(new File([bytes], name, { type: 'application/octet-stream' }));
+    }
+    const target = document.getElementById('dropzone');
+    for (const type of ['dragenter', 'dragover', 'drop']) {
+      target.dispatchEvent(new DragEvent(type, { dataTransfer: dt, bubbles: true, cancelable: true }));
+    }
+  }, files.map(({ name, bytes }) => ({ name, b64: bytes.toString('base64') })));
+}
+
+async function setFrame(page, index) {
+  await page.evaluate((i) => {
+    const slider = document.getElementById('frame');
+    slider.value = String(i);
+    slider.dispatchEvent(new Event('input', { bubbles: true }));
+  }, index);
+  await page.waitForFunction((i) => document.body.dataset.frame === String(i), index);
+}
+
+/** One pass over the page on one backend. input: 'drop' or 'picker'. */
+async function runPage(context, base, { label, query, expectBackend, input }) {
+  const page = await context.newPage();
+  const consoleErrors = [];
+  page.on('console', (m) => m.type() === 'error' && consoleErrors.push(m.text()));
+  page.on('pageerror', (e) => consoleErrors.push(String(e)));
+  page.setDefaultTimeout(TIMEOUT_MS);
+  await page.goto(base + query);
+  await page.waitForFunction(() => ['ready', 'failed'].includes(document.body.dataset.state));
+  const state = await page.evaluate(() => document.body.dataset.state);
+  const backendText = await page.textContent('#backend');
+  check(`${label}: page starts`, state === 'ready', `${backendText}; ${await page.textContent('#status')}`);
+  if (state !== 'ready') return page.close();
+  const backend = await page.evaluate(() => document.body.dataset.backend);
+  check(`${label}: backend is ${expectBackend}`, backend === expectBackend, backendText);
+  const isolated = await page.evaluate(() => self.crossOriginIsolated);
+  check(`${label}: cross-origin isolated`, isolated === true);
+
+  const canvas = page.locator('#view');
+  const blankShot = await canvas.screenshot();
+
+  const files = sequence();
+  if (input === 'drop') {
+    await dropFiles(page, files);
+  } else {
+    await page.setInputFiles('#file-input', files.map(({ name, bytes }) => ({ name, mimeType: 'application/octet-stream', buffer: bytes })));
+  }
+  await page.waitForFunction(() => ['loaded', 'failed'].includes(document.body.dataset.state));
+  const s = await page.evaluate(() => ({
+    state: document.body.dataset.state,
+    names: window.bodyfuse.state.names,
+    errors: window.bodyfuse.state.errors,
+    shownErrors: document.getElementById('errors').textContent,
+    convention: document.getElementById('convention').textContent,
+    frames: window.bodyfuse.viewer.frameCount,
+    points: window.bodyfuse.viewer.framePoints(0),
+    status: document.getElementById('status').textContent,
+  }));
+  check(`${label}: good frames load (${input})`, s.state === 'loaded' && s.frames === 3, s.status);
+  check(
+    `${label}: natural frame order`,
+    JSON.stringify(s.names) === JSON.stringify(['frame1.ply', 'frame2.ply', 'frame10.ply']),
+    s.names.join(', '),
+  );
+  check(`${label}: all points uploaded`, s.points === 4200, `${s.points} in frame 1`);
+  check(
+    `${label}: malformed file named in an error`,
+    s.errors.length === 1 && s.errors[0].startsWith('broken.ply: ') && s.shownErrors.includes('broken.ply'),
+    s.errors.join(' | '),
+  );
+  const height = Number(/height ([\d.]+) m/.exec(s.convention)?.[1]);
+  check(
+    `${label}: units and up axis detected and shown`,
+    /mm \(detected\)/.test(s.convention) && /up \+z \(detected\)/.test(s.convention) &&
+      Math.abs(height - sequenceHeight()) < 0.006,
+    `${s.convention}; expected height ${sequenceHeight().toFixed(3)} m`,
+  );
+
+  const first = await readPixels(page, 320, 320);
+  const a = analyse(first);
+  check(`${label}: splats drawn (offscreen readback)`, a.fraction > 0.02, `${(a.fraction * 100).toFixed(1)}% of pixels`);
+  check(`${label}: person upright`, a.boxH > 1.8 * a.boxW, `box ${a.boxW}x${a.boxH} px`);
+  const loadedShot = await canvas.screenshot();
+  check(`${label}: canvas shows the scan`, !loadedShot.equals(blankShot));
+
+  await setFrame(page, 2);
+  const last = await readPixels(page, 320, 320);
+  const changed = differingPixels(first, last);
+  check(`${label}: frame slider changes the picture`, changed > 500, `${changed} pixels differ`);
+  const b = analyse(last);
+  check(`${label}: raised arms widen the silhouette`, b.boxW > a.boxW * 1.5, `${a.boxW} -> ${b.boxW} px`);
+  // Let the canvas catch up with the slider before its screenshot.
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+  const lastShot = await canvas.screenshot();
+  check(`${label}: canvas follows the slider`, !lastShot.equals(loadedShot));
+
+  check(`${label}: no console errors`, consoleErrors.length === 0, consoleErrors.slice(0, 3).join(' | '));
+  await page.close();
+}
+
+async function main() {
+  if (!existsSync(join(WWW, 'pkg', 'bodyfuse_bg.wasm'))) {
+    throw new Error('www/pkg is missing: run `npm run build` first');
+  }
+  const executablePath = findOnPath(['chromium', 'chromium-browser']);
+  if (!executablePath) throw new Error("no 'chromium' on PATH");
+
+  const server = await serve({ root: WWW, port: 0 });
+  const origin = `http://127.0.0.1:${server.port}`;
+  const requests = [];
+  const browser = await chromium.launch({
+    executablePath,
+    headless: true,
+    args: [
+      '--headless',
+      '--no-sandbox',
+      '--no-first-run',
+      '--disable-background-networking',
+      '--disable-component-update',
+      '--disable-sync',
+      '--disable-quic',
+      '--disable-default-apps',
+      '--disable-domain-reliability',
+      '--metrics-recording-only',
+      '--no-pings',
+      '--enable-unsafe-webgpu',
+    ],
+  });
+  try {
+    const context = await browser.newContext({ viewport: { width: 1000, height: 700 }, acceptDownloads: false });
+    context.on('request', (r) => requests.push(r.url()));
+    // Anything not for the local server is recorded above and refused here.
+    await context.route('**/*', (route) => {
+      const url = route.request().url();
+      return url.startsWith(origin + '/') ? route.continue() : route.abort('blockedbyclient');
+    });
+    await runPage(context, origin + '/', { label: 'webgl2', query: '?backend=webgl', expectBackend: 'webgl2', input: 'drop' });
+    const hasWebGpu = await (async () => {
+      const page = await context.newPage();
+      await page.goto(origin + '/');
+      const ok = await page.evaluate(async () => !!(navigator.gpu && (await navigator.gpu.requestAdapter())));
+      await page.close();
+      return ok;
+    })();
+    if (hasWebGpu) {
+      await runPage(context, origin + '/', { label: 'webgpu', query: '', expectBackend: 'webgpu', input: 'picker' });
+    } else {
+      check('webgpu: adapter available (--enable-unsafe-webgpu)', false, 'navigator.gpu gave no adapter');
+    }
+    await context.close();
+  } finally {
+    await browser.close();
+    await server.close();
+  }
+  const outside = requests.filter((u) => !u.startsWith(origin + '/') && !u.startsWith('blob:') && !u.startsWith('data:'));
+  check('no request left 127.0.0.1', outside.length === 0 && requests.length > 0, `${requests.length} requests${outside.length ? '; outside: ' + outside.slice(0, 5).join(', ') : ''}`);
+}
+
+try {
+  await main();
+} catch (e) {
+  check('e2e ran to the end', false, e?.stack || String(e));
+}
+const seconds = ((Date.now() - started) / 1000).toFixed(1);
+console.log(`\ne2e: ${results.length - failures}/${results.length} checks passed in ${seconds} s`);
+process.exit(failures === 0 ? 0 : 1);
