@@ -1,7 +1,7 @@
 //! The web bindings and the renderer in a page (`wasm-pack test --headless --chrome
 //! --mode no-install`; `webdriver.json` gives Chrome a WebGPU adapter). The renders are real:
 //! WebGPU offscreen (headless Chrome cannot show WebGPU on a canvas) and WebGL2 on a canvas.
-#![cfg(target_arch = "wasm32")]
+#![cfg(all(target_arch = "wasm32", target_os = "unknown"))]
 
 mod web_common;
 

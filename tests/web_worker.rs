@@ -1,6 +1,6 @@
 //! The web bindings in a dedicated worker, where the page's parsing runs
 //! (`wasm-pack test --headless --chrome --mode no-install`).
-#![cfg(target_arch = "wasm32")]
+#![cfg(all(target_arch = "wasm32", target_os = "unknown"))]
 
 mod web_common;
 
