@@ -102,6 +102,10 @@ impl Gpu {
             Backend::WebGpu => wgpu::Backends::BROWSER_WEBGPU,
             Backend::WebGl2 => wgpu::Backends::GL,
         };
+        // WebGL2 reads buffers back synchronously (in command order), and the browser updates a
+        // fence only when it gets round to it (seconds, in headless Chrome): count submissions
+        // as done, so a readback maps on the next poll.
+        desc.backend_options.gl.fence_behavior = wgpu::GlFenceBehavior::AutoFinish;
         let instance = wgpu::Instance::new(desc);
         let canvas = match canvas {
             Some(c) => Some(c),

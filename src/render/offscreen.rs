@@ -79,8 +79,8 @@ impl OffscreenTarget {
         slice.map_async(wgpu::MapMode::Read, move |result| {
             *sink.borrow_mut() = Some(result.map_err(|e| e.to_string()));
         });
-        // WebGPU maps by itself; WebGL2 maps when polled after its fence has passed, which the
-        // browser only notices between tasks: poll, and yield a task, until it is done.
+        // WebGL2 maps on the first poll (see the fence set-up in `gpu`); WebGPU maps by itself
+        // once the browser's promise settles: poll, and yield a task, until it is done.
         let start = js_sys::Date::now();
         loop {
             device
