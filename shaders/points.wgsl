@@ -1,4 +1,4 @@
-// Point splats: every scan point is an instanced screen-space quad (two triangles) of a fixed
+// Point splats: every scan point is an instanced screen-space quad (a 4-vertex strip) of a fixed
 // size in pixels, cut to a disc in the fragment stage and shaded like a tiny sphere so depth
 // reads. WebGL2 cannot size points, hence quads; the depth test keeps the nearest splat.
 
@@ -21,16 +21,11 @@ struct VertexOut {
     @location(1) color: vec4<f32>,
 };
 
-// The six corners of a quad made of two triangles.
+// The four corners of a quad, in triangle-strip order.
 fn quad_corner(index: u32) -> vec2<f32> {
-    switch index {
-        case 0u: { return vec2<f32>(-1.0, -1.0); }
-        case 1u: { return vec2<f32>(1.0, -1.0); }
-        case 2u: { return vec2<f32>(1.0, 1.0); }
-        case 3u: { return vec2<f32>(-1.0, -1.0); }
-        case 4u: { return vec2<f32>(1.0, 1.0); }
-        default: { return vec2<f32>(-1.0, 1.0); }
-    }
+    let x = f32(index & 1u) * 2.0 - 1.0;
+    let y = f32((index >> 1u) & 1u) * 2.0 - 1.0;
+    return vec2<f32>(x, y);
 }
 
 @vertex

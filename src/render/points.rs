@@ -213,7 +213,7 @@ impl PointPipeline {
             pass.set_bind_group(0, &self.bind_group, &[]);
             pass.set_vertex_buffer(0, points.positions.slice(..));
             pass.set_vertex_buffer(1, points.colors.slice(..));
-            pass.draw(0..6, 0..points.count);
+            pass.draw(0..4, 0..points.count);
         }
     }
 
@@ -247,7 +247,10 @@ impl PointPipeline {
                 compilation_options: Default::default(),
                 buffers: &buffers,
             },
-            primitive: wgpu::PrimitiveState::default(),
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleStrip,
+                ..Default::default()
+            },
             depth_stencil: Some(wgpu::DepthStencilState {
                 format: DEPTH_FORMAT,
                 depth_write_enabled: Some(true),
