@@ -206,7 +206,7 @@ function onWorkerMessage({ data: msg }) {
     }
     case 'frame': {
       try {
-        viewer?.setFrame(msg.index, new Float32Array(msg.positions), new Uint8Array(msg.colors));
+        viewer?.setFrame(msg.index, msg.positions, msg.colors);
       } catch (e) {
         addError(`${msg.name}: ${e?.message ?? e}`);
       }
@@ -329,7 +329,8 @@ function wireView() {
   });
   ui.save.addEventListener('click', savePng);
   document.addEventListener('keydown', (e) => {
-    if (e.target instanceof HTMLInputElement && e.target.type !== 'range') return;
+    // Focused controls keep their own keys (a focused button clicks on Space, a slider steps).
+    if (e.target instanceof HTMLInputElement || e.target instanceof HTMLButtonElement) return;
     if (state.names.length === 0) return;
     if (e.key === ' ') {
       e.preventDefault();
