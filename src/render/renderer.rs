@@ -79,10 +79,16 @@ impl Renderer {
     /// The adapter's name, e.g. "SwiftShader Device" or the GPU's.
     pub fn adapter_name(&self) -> String {
         let info = &self.gpu.adapter_info;
-        match (info.name.is_empty(), info.driver.is_empty()) {
-            (false, _) => info.name.clone(),
-            (true, false) => info.driver.clone(),
-            (true, true) => format!("{:?}", info.backend),
+        match (
+            info.name.is_empty(),
+            info.driver.is_empty(),
+            self.gpu.backend,
+        ) {
+            (false, _, _) => info.name.clone(),
+            (true, false, _) => info.driver.clone(),
+            // The browser's WebGPU does not name its adapter to wgpu.
+            (true, true, Backend::WebGpu) => "browser adapter".into(),
+            (true, true, Backend::WebGl2) => "WebGL2 context".into(),
         }
     }
 

@@ -8,7 +8,8 @@
 // Usage: node tests/e2e/run.mjs   (exit status 0 when every check passed)
 
 import { chromium } from 'playwright-core';
-import { accessSync, constants, existsSync } from 'node:fs';
+import { accessSync, constants, existsSync, mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
 import { delimiter, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { serve } from '../../scripts/serve.mjs';
@@ -116,6 +117,12 @@ async function dropFiles(page, files) {
   }, files.map(({ name, bytes }) => ({ name, b64: bytes.toString('base64') })));
 }
 
+async function streamBytes(stream) {
+  const chunks = [];
+  for await (const chunk of stream) chunks.push(chunk);
+  return Buffer.concat(chunks);
+}
+
 async function setFrame(page, index) {
   await page.evaluate((i) => {
     const slider = document.getElementById('frame');
@@ -125,7 +132,32 @@ async function setFrame(page, index) {
   await page.waitForFunction((i) => document.body.dataset.frame === String(i), index);
 }
 
-/** One pass over the page on one backend. input: 'drop' or 'picker'. */
+/** The sequence as a folder on disk (with a file that is not a PLY, which the page skips). */
+function sequenceFolder() {
+  const root = mkdtempSync(join(tmpdir(), 'bodyfuse-e2e-'));
+  const dir = join(root, 'scans');
+  mkdirSync(dir);
+  for (const { name, bytes } of sequence()) writeFileSync(join(dir, name), bytes);
+  writeFileSync(join(dir, 'notes.txt'), 'not a scan\n');
+  return { root, dir };
+}
+
+/**
+ * Hands files to the page: a synthetic drop, or the folder picker (whose files the page reads
+ * lazily, so the folder stays until cleanup). Resolves to the prefix the names get.
+ */
+async function giveFiles(page, input, cleanup) {
+  if (input === 'drop') {
+    await dropFiles(page, sequence());
+    return '';
+  }
+  const { root, dir } = sequenceFolder();
+  cleanup.push(() => rmSync(root, { recursive: true, force: true }));
+  await page.setInputFiles('#folder-input', dir);
+  return 'scans/';
+}
+
+/** One pass over the page on one backend. input: 'drop' or 'folder'. */
 async function runPage(context, base, { label, query, expectBackend, input }) {
   const page = await context.newPage();
   const consoleErrors = [];
@@ -146,13 +178,10 @@ async function runPage(context, base, { label, query, expectBackend, input }) {
   const canvas = page.locator('#view');
   const blankShot = await canvas.screenshot();
 
-  const files = sequence();
-  if (input === 'drop') {
-    await dropFiles(page, files);
-  } else {
-    await page.setInputFiles('#file-input', files.map(({ name, bytes }) => ({ name, mimeType: 'application/octet-stream', buffer: bytes })));
-  }
+  const cleanup = [];
+  const prefix = await giveFiles(page, input, cleanup);
   await page.waitForFunction(() => ['loaded', 'failed'].includes(document.body.dataset.state));
+  cleanup.forEach((f) => f());
   const s = await page.evaluate(() => ({
     state: document.body.dataset.state,
     names: window.bodyfuse.state.names,
@@ -166,13 +195,13 @@ async function runPage(context, base, { label, query, expectBackend, input }) {
   check(`${label}: good frames load (${input})`, s.state === 'loaded' && s.frames === 3, s.status);
   check(
     `${label}: natural frame order`,
-    JSON.stringify(s.names) === JSON.stringify(['frame1.ply', 'frame2.ply', 'frame10.ply']),
+    JSON.stringify(s.names) === JSON.stringify(['frame1.ply', 'frame2.ply', 'frame10.ply'].map((n) => prefix + n)),
     s.names.join(', '),
   );
   check(`${label}: all points uploaded`, s.points === 4200, `${s.points} in frame 1`);
   check(
     `${label}: malformed file named in an error`,
-    s.errors.length === 1 && s.errors[0].startsWith('broken.ply: ') && s.shownErrors.includes('broken.ply'),
+    s.errors.length === 1 && s.errors[0].startsWith(`${prefix}broken.ply: `) && s.shownErrors.includes('broken.ply'),
     s.errors.join(' | '),
   );
   const height = Number(/height ([\d.]+) m/.exec(s.convention)?.[1]);
@@ -186,7 +215,7 @@ async function runPage(context, base, { label, query, expectBackend, input }) {
   const first = await readPixels(page, 320, 320);
   const a = analyse(first);
   check(`${label}: splats drawn (offscreen readback)`, a.fraction > 0.02, `${(a.fraction * 100).toFixed(1)}% of pixels`);
-  check(`${label}: person upright`, a.boxH > 1.8 * a.boxW, `box ${a.boxW}x${a.boxH} px`);
+  check(`${label}: person upright`, a.count > 0 && a.boxH > 1.8 * a.boxW, `box ${a.boxW}x${a.boxH} px`);
   const loadedShot = await canvas.screenshot();
   check(`${label}: canvas shows the scan`, !loadedShot.equals(blankShot));
 
@@ -200,6 +229,31 @@ async function runPage(context, base, { label, query, expectBackend, input }) {
   await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
   const lastShot = await canvas.screenshot();
   check(`${label}: canvas follows the slider`, !lastShot.equals(loadedShot));
+
+  // Save PNG downloads the current view at the canvas size.
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#save')]);
+  const png = await streamBytes(await download.createReadStream());
+  const size = await page.evaluate(() => [document.getElementById('view').width, document.getElementById('view').height]);
+  const pngOk = png.subarray(0, 8).equals(Buffer.from([137, 80, 78, 71, 13, 10, 26, 10])) &&
+    png.readUInt32BE(16) === size[0] && png.readUInt32BE(20) === size[1];
+  check(`${label}: Save PNG downloads the view`, pngOk && download.suggestedFilename() === 'frame10.png',
+    `${download.suggestedFilename()}, ${png.length} bytes, ${pngOk ? `${size[0]}x${size[1]}` : 'not a PNG of the canvas size'}`);
+
+  // A new load replaces the sequence: one good file through the file picker.
+  const [, good] = sequence();
+  await page.setInputFiles('#file-input', [{ name: good.name, mimeType: 'application/octet-stream', buffer: good.bytes }]);
+  await page.waitForFunction(() => document.body.dataset.frames === '1' && document.body.dataset.state === 'loaded');
+  const again = await page.evaluate(() => ({
+    names: window.bodyfuse.state.names,
+    errors: window.bodyfuse.state.errors.length,
+    shown: document.getElementById('errors-box').hidden,
+    frames: window.bodyfuse.viewer.frameCount,
+  }));
+  check(
+    `${label}: a new load (file picker) replaces the sequence`,
+    again.names.length === 1 && again.names[0] === good.name && again.errors === 0 && again.shown && again.frames === 1,
+    JSON.stringify(again),
+  );
 
   check(`${label}: no console errors`, consoleErrors.length === 0, consoleErrors.slice(0, 3).join(' | '));
   await page.close();
@@ -234,7 +288,7 @@ async function main() {
     ],
   });
   try {
-    const context = await browser.newContext({ viewport: { width: 1000, height: 700 }, acceptDownloads: false });
+    const context = await browser.newContext({ viewport: { width: 1000, height: 700 }, acceptDownloads: true });
     context.on('request', (r) => requests.push(r.url()));
     // Anything not for the local server is recorded above and refused here.
     await context.route('**/*', (route) => {
@@ -250,7 +304,7 @@ async function main() {
       return ok;
     })();
     if (hasWebGpu) {
-      await runPage(context, origin + '/', { label: 'webgpu', query: '', expectBackend: 'webgpu', input: 'picker' });
+      await runPage(context, origin + '/', { label: 'webgpu', query: '', expectBackend: 'webgpu', input: 'folder' });
     } else {
       check('webgpu: adapter available (--enable-unsafe-webgpu)', false, 'navigator.gpu gave no adapter');
     }
