@@ -7,6 +7,7 @@
 //! leaves that only exist in the browser build (`wasm32-unknown-unknown`) and that the core never imports.
 
 pub mod io;
+pub mod model;
 
 #[cfg(all(target_arch = "wasm32", target_os = "unknown"))]
 pub mod render;
