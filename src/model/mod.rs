@@ -17,6 +17,7 @@ mod error;
 pub mod glb;
 pub mod jacobian;
 pub mod kinematics;
+pub mod normals;
 mod npy;
 pub mod parts;
 pub mod pose_correctives;

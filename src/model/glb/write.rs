@@ -3,6 +3,7 @@
 
 use super::{EXTRAS_KEY, FORMAT_NAME, FORMAT_VERSION};
 use crate::model::kinematics::Pose;
+use crate::model::normals::vertex_normals;
 use crate::model::parts::Part;
 use crate::model::pose_correctives::{add_pose_correctives, pose_features};
 use crate::model::rotation::rodrigues;
@@ -116,22 +117,6 @@ impl Builder {
         out.extend_from_slice(&self.bin);
         out
     }
-}
-
-/// Area-weighted vertex normals.
-pub(crate) fn vertex_normals(vertices: &[DVec3], triangles: &[[u32; 3]]) -> Vec<DVec3> {
-    let mut normals = vec![DVec3::ZERO; vertices.len()];
-    for t in triangles {
-        let [a, b, c] = t.map(|i| vertices[i as usize]);
-        let n = (b - a).cross(c - a);
-        for &i in t {
-            normals[i as usize] += n;
-        }
-    }
-    normals
-        .into_iter()
-        .map(|n| n.try_normalize().unwrap_or(DVec3::Y))
-        .collect()
 }
 
 /// Serialises `model` in the bodyfuse body model format; with `instance`, the file also shows
