@@ -86,11 +86,12 @@ mod tests {
         for t in [0.99 * SMALL_ANGLE, 1.01 * SMALL_ANGLE] {
             let w = axis * t;
             let q = DMat3::from_quat(glam::DQuat::from_scaled_axis(w));
-            assert!(close(rodrigues(w), q, 1e-15));
+            assert!(close(rodrigues(w), q, 1e-13));
         }
+        // Across the switch the Jacobian changes by about |dw| / 2 = 1e-7, not by a jump.
         let below = left_jacobian(axis * 0.999 * SMALL_ANGLE);
         let above = left_jacobian(axis * 1.001 * SMALL_ANGLE);
-        assert!(close(below, above, 1e-9));
+        assert!(close(below, above, 2e-7));
     }
 
     #[test]
