@@ -14,7 +14,8 @@ const wasi = new WASI({
   version: 'preview1',
   args: [program, ...args],
   env,
-  preopens: { '.': '.', '/tmp': '/tmp' },
+  // The whole file system, so absolute paths (criterion's output under CARGO_TARGET_DIR) resolve.
+  preopens: { '/': '/', '.': '.' },
   returnOnExit: true,
 });
 const module = await WebAssembly.compile(await readFile(program));

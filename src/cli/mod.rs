@@ -1,6 +1,7 @@
 //! Command-line parsing and dispatch to one module per subcommand.
 
 mod info;
+mod model;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -17,11 +18,21 @@ struct Cli {
 enum Command {
     /// Describe PLY files: format, counts, attributes, bounds, detected units and up axis.
     Info(info::InfoArgs),
+    /// Inspect the body model and export instances of it.
+    #[command(subcommand)]
+    Model(model::ModelCommand),
 }
 
 /// Parses the command line and runs the subcommand; the exit status says whether all went well.
 pub fn run() -> ExitCode {
     match Cli::parse().command {
         Command::Info(args) => info::run(args),
+        Command::Model(command) => match model::run(&command) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::FAILURE
+            }
+        },
     }
 }
