@@ -1,0 +1,19 @@
+//! Geometry queries on the deforming body mesh, as the single-frame objective of section 4.1 needs
+//! them: the closest point with its primitive (triangle, edge or vertex) for dist() in Eq. 3 and 4,
+//! the inside indicator delta_i of Eq. 4, the nearest vertex (to carry g to scan points) and
+//! geodesic distances (for g).
+//!
+//! Everything is f64 at the interface and single-threaded; queries borrow the index immutably, so
+//! a native caller may split a batch over threads.
+
+pub mod closest_point_triangle;
+pub mod error;
+pub mod feature;
+pub mod mesh;
+pub mod topology;
+
+pub use closest_point_triangle::{closest_point_triangle, TriangleProjection};
+pub use error::GeometryError;
+pub use feature::{Feature, TriangleFeature};
+pub use mesh::TriMesh;
+pub use topology::MeshTopology;
