@@ -6,14 +6,25 @@
 //! Everything is f64 at the interface and single-threaded; queries borrow the index immutably, so
 //! a native caller may split a batch over threads.
 
+pub mod bvh;
 pub mod closest_point_triangle;
 pub mod error;
 pub mod feature;
+pub mod inside;
 pub mod mesh;
+pub mod morton;
+pub mod nearest;
+pub mod pseudo_normals;
+pub mod surface_index;
 pub mod topology;
 
+pub use bvh::{Bvh, BvhOptions, BvhUpdate, TraversalStack};
 pub use closest_point_triangle::{closest_point_triangle, TriangleProjection};
 pub use error::GeometryError;
 pub use feature::{Feature, TriangleFeature};
 pub use mesh::TriMesh;
+pub use morton::morton_order;
+pub use nearest::ClosestPoint;
+pub use pseudo_normals::PseudoNormals;
+pub use surface_index::SurfaceIndex;
 pub use topology::MeshTopology;

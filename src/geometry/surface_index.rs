@@ -1,0 +1,127 @@
+//! A deforming mesh prepared for the queries of section 4.1: connectivity, pseudo-normals and a
+//! triangle BVH, kept in step with the vertex positions.
+
+use glam::DVec3;
+use obvhs::aabb::Aabb;
+
+use super::bvh::{padded_aabb, Bvh, BvhOptions, BvhUpdate};
+use super::error::GeometryError;
+use super::mesh::TriMesh;
+use super::pseudo_normals::PseudoNormals;
+use super::topology::MeshTopology;
+
+/// The body surface M(T_Est, theta) as the fitting queries it: closest points with their feature
+/// (`nearest.rs`, dist() of Eq. 3 and 4) and the inside indicator (`inside.rs`, delta_i of Eq. 4).
+///
+/// Create it once per connectivity; call [`SurfaceIndex::set_positions`] after every optimiser
+/// step (refit, or rebuild when the tree has degraded). Queries take `&self`, so callers may run
+/// them from several threads over chunks of points.
+#[derive(Clone)]
+pub struct SurfaceIndex {
+    pub(super) mesh: TriMesh,
+    pub(super) topology: MeshTopology,
+    pub(super) normals: PseudoNormals,
+    pub(super) bvh: Bvh,
+    /// Triangle index held by each BVH slot.
+    pub(super) slot_triangle: Vec<u32>,
+    /// Corner positions of each slot's triangle (copied from the mesh, so results are bitwise
+    /// those of a brute-force loop over the mesh).
+    pub(super) slot_corners: Vec<[DVec3; 3]>,
+}
+
+impl SurfaceIndex {
+    /// Indexes `mesh` with the default BVH options; fails on a mesh without triangles.
+    pub fn new(mesh: TriMesh) -> Result<Self, GeometryError> {
+        Self::with_options(mesh, BvhOptions::default())
+    }
+
+    /// Indexes `mesh` with the given BVH options; fails on a mesh without triangles.
+    pub fn with_options(mesh: TriMesh, options: BvhOptions) -> Result<Self, GeometryError> {
+        if mesh.triangle_count() == 0 {
+            return Err(GeometryError::EmptyMesh);
+        }
+        let topology = MeshTopology::new(&mesh);
+        let normals = PseudoNormals::new(&mesh, &topology);
+        let bvh = Bvh::build(&triangle_boxes(&mesh), options);
+        let mut index = Self {
+            mesh,
+            topology,
+            normals,
+            bvh,
+            slot_triangle: Vec::new(),
+            slot_corners: Vec::new(),
+        };
+        index.reorder_slots();
+        Ok(index)
+    }
+
+    /// The mesh at its current positions.
+    pub fn mesh(&self) -> &TriMesh {
+        &self.mesh
+    }
+
+    /// The mesh's connectivity.
+    pub fn topology(&self) -> &MeshTopology {
+        &self.topology
+    }
+
+    /// Face normals and edge/vertex pseudo-normals at the current positions.
+    pub fn normals(&self) -> &PseudoNormals {
+        &self.normals
+    }
+
+    /// The triangle BVH.
+    pub fn bvh(&self) -> &Bvh {
+        &self.bvh
+    }
+
+    /// Moves the vertices (same count), refits the BVH and recomputes the normals; rebuilds the
+    /// BVH when the refitted tree has degraded past [`BvhOptions::rebuild_cost_ratio`].
+    pub fn set_positions(&mut self, positions: &[DVec3]) -> Result<BvhUpdate, GeometryError> {
+        self.mesh.set_positions(positions)?;
+        self.normals.update(&self.mesh, &self.topology);
+        self.copy_corners();
+        let slot_boxes: Vec<Aabb> = self.slot_corners.iter().map(|c| padded_aabb(c)).collect();
+        let mesh = &self.mesh;
+        let update = self
+            .bvh
+            .refit_or_rebuild(&slot_boxes, || triangle_boxes(mesh));
+        if update == BvhUpdate::Rebuilt {
+            self.reorder_slots();
+        }
+        Ok(update)
+    }
+
+    /// Moves the vertices and always rebuilds the BVH from scratch.
+    pub fn set_positions_and_rebuild(&mut self, positions: &[DVec3]) -> Result<(), GeometryError> {
+        self.mesh.set_positions(positions)?;
+        self.normals.update(&self.mesh, &self.topology);
+        self.bvh.rebuild(&triangle_boxes(&self.mesh));
+        self.reorder_slots();
+        Ok(())
+    }
+
+    /// Re-reads the BVH's slot order and the slots' corner positions.
+    fn reorder_slots(&mut self) {
+        self.slot_triangle.clear();
+        self.slot_triangle
+            .extend_from_slice(self.bvh.primitive_order());
+        self.copy_corners();
+    }
+
+    fn copy_corners(&mut self) {
+        let mesh = &self.mesh;
+        self.slot_corners.clear();
+        self.slot_corners.extend(
+            self.slot_triangle
+                .iter()
+                .map(|&t| mesh.triangle_positions(t as usize)),
+        );
+    }
+}
+
+fn triangle_boxes(mesh: &TriMesh) -> Vec<Aabb> {
+    (0..mesh.triangle_count())
+        .map(|t| padded_aabb(&mesh.triangle_positions(t)))
+        .collect()
+}
