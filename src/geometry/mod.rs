@@ -17,6 +17,7 @@ pub mod morton;
 pub mod nearest;
 pub mod nearest_vertex;
 pub mod pseudo_normals;
+pub mod shapes;
 pub mod surface_index;
 pub mod topology;
 
