@@ -9,6 +9,8 @@
 pub mod geometry;
 pub mod io;
 pub mod model;
+pub mod preview;
+pub mod synth;
 
 #[cfg(all(target_arch = "wasm32", target_os = "unknown"))]
 pub mod render;

@@ -2,6 +2,7 @@
 
 mod info;
 mod model;
+mod synth;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -21,18 +22,26 @@ enum Command {
     /// Inspect the body model and export instances of it.
     #[command(subcommand)]
     Model(model::ModelCommand),
+    /// Write a synthetic clothed scan sequence with its ground truth (naked body, parameters, labels).
+    Synth(synth::SynthArgs),
 }
 
 /// Parses the command line and runs the subcommand; the exit status says whether all went well.
 pub fn run() -> ExitCode {
     match Cli::parse().command {
         Command::Info(args) => info::run(args),
-        Command::Model(command) => match model::run(&command) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::FAILURE
-            }
-        },
+        Command::Model(command) => report(model::run(&command)),
+        Command::Synth(args) => report(synth::run(&args)),
+    }
+}
+
+/// Prints a subcommand's error; the exit status says whether it succeeded.
+fn report<E: std::fmt::Display>(result: Result<(), E>) -> ExitCode {
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
     }
 }
