@@ -1,5 +1,6 @@
 //! Command-line parsing and dispatch to one module per subcommand.
 
+mod eval;
 mod info;
 mod model;
 mod synth;
@@ -24,6 +25,8 @@ enum Command {
     Model(model::ModelCommand),
     /// Write a synthetic clothed scan sequence with its ground truth (naked body, parameters, labels).
     Synth(synth::SynthArgs),
+    /// The paper's registration error of a fit result against a synthetic ground truth.
+    Eval(eval::EvalArgs),
 }
 
 /// Parses the command line and runs the subcommand; the exit status says whether all went well.
@@ -32,6 +35,7 @@ pub fn run() -> ExitCode {
         Command::Info(args) => info::run(args),
         Command::Model(command) => report(model::run(&command)),
         Command::Synth(args) => report(synth::run(&args)),
+        Command::Eval(args) => report(eval::run(&args)),
     }
 }
 

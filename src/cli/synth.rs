@@ -4,9 +4,10 @@
 use bodyfuse::model::default_model::default_model;
 use bodyfuse::preview::{contact_sheet, encode_png, View};
 use bodyfuse::synth::files::{body_ply, labels_bin, scan_ply};
-use bodyfuse::synth::scanner::ScannerConfig;
+use bodyfuse::synth::scanner::{PointLabel, ScannerConfig};
 use bodyfuse::synth::{Generator, SynthConfig, SynthFrame};
 use clap::Args;
+use glam::DVec3;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -135,7 +136,17 @@ pub fn run(args: &SynthArgs) -> Result<(), String> {
             .iter()
             .map(|f| (f.scan.positions.as_slice(), f.scan.colours.as_slice()))
             .collect();
-        let sheet = contact_sheet(&sets, &[View::Front, View::Side], 320);
+        // Frame on the subject (skin and cloth points), not the floor or the outliers.
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for f in &previews {
+            for (p, &l) in f.scan.positions.iter().zip(&f.scan.labels) {
+                if l <= PointLabel::Cloth as u8 {
+                    lo = lo.min(*p);
+                    hi = hi.max(*p);
+                }
+            }
+        }
+        let sheet = contact_sheet(&sets, &[View::Front, View::Side], 320, (lo, hi));
         let path = args.output.join("preview.png");
         write(&path, &encode_png(&sheet))?;
         eprintln!("synth: wrote {}", path.display());

@@ -94,19 +94,21 @@ pub fn render_points(
 }
 
 /// A grid of views: one column per point set (e.g. frames of a sequence), one row per view, all
-/// framed alike so motion shows. Panels are `panel` pixels wide and `1.5 * panel` high.
-pub fn contact_sheet(sets: &[(&[DVec3], &[[u8; 3]])], views: &[View], panel: usize) -> Image {
-    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-    for (points, _) in sets {
-        for p in points.iter() {
-            lo = lo.min(*p);
-            hi = hi.max(*p);
-        }
-    }
-    // Frame every view alike: a cube around the points' box.
+/// framed alike (on the box `[lo, hi]`, e.g. the subject's) so motion shows. Panels are `panel`
+/// pixels wide and `1.5 * panel` high.
+pub fn contact_sheet(
+    sets: &[(&[DVec3], &[[u8; 3]])],
+    views: &[View],
+    panel: usize,
+    (lo, hi): (DVec3, DVec3),
+) -> Image {
+    // Frame every view alike: the box made as deep and wide as the larger of the two, and
+    // two thirds as wide as high (the panel's shape).
     let centre = (lo + hi) * 0.5;
-    let half = (hi - lo).max_element() * 0.5;
-    let (lo, hi) = (centre - DVec3::splat(half), centre + DVec3::splat(half));
+    let size = hi - lo;
+    let across = size.x.max(size.z).max(size.y / 1.5);
+    let half = DVec3::new(across, across * 1.5, across) * 0.5;
+    let (lo, hi) = (centre - half, centre + half);
     let (w, h) = (panel, panel * 3 / 2);
     let count: usize = sets.iter().map(|(p, _)| p.len()).max().unwrap_or(1);
     // Splats big enough to close the gaps between points at this resolution.

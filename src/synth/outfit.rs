@@ -107,7 +107,7 @@ impl Outfit {
                 Garment {
                     name: "t-shirt",
                     cover: Cover::Top {
-                        hem: -0.10,
+                        hem: -0.06,
                         sleeve: 0.15,
                     },
                     fit: fit(0.004, 0.026, 0.02, 0.006, 0.06),
@@ -141,7 +141,7 @@ impl Outfit {
                     Garment {
                         name: "jersey",
                         cover: Cover::Top {
-                            hem: -0.08,
+                            hem: -0.05,
                             sleeve: 0.17,
                         },
                         fit: fit(0.005, 0.03, 0.024, 0.007, 0.07),

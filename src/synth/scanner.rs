@@ -52,7 +52,7 @@ impl Default for ScannerConfig {
         Self {
             points: 150_000,
             noise: 0.001,
-            outliers: 0.002,
+            outliers: 0.001,
             floor_density: 0.05,
             max_incidence_deg: 78.0,
         }
