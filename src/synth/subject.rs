@@ -246,7 +246,11 @@ impl SubjectSpec {
             }
             add(
                 &format!("{side}_buttock"),
-                Region::Torso,
+                if x > 0.0 {
+                    Region::LeftLeg
+                } else {
+                    Region::RightLeg
+                },
                 DVec3::new(x * 0.075, -0.07, -1.0),
                 0.07,
                 0.010 + 0.004 * detail,
@@ -392,10 +396,10 @@ impl Subject {
     }
 }
 
-/// Resolves a bump's anchor to a surface vertex of its region. Torso and head anchors are
-/// (x, y relative to the pelvis, scaled by height; z = +1 front or -1 back): the frontmost (or
-/// backmost) vertex near that x, y. Limb anchors are (fraction along the limb's first bone, angle
-/// around it from the front, 0): the vertex nearest that bone point whose normal faces that way.
+/// Resolves a bump's anchor to a surface vertex of its region. Surface anchors are (x, y relative
+/// to the pelvis, scaled by height; z = +1 front or -1 back): the frontmost (or backmost) vertex
+/// near that x, y. Limb anchors are (fraction along the limb's first bone, angle around it from
+/// the front, 0): the vertex nearest that bone point whose normal faces that way.
 fn anchor(
     bump: &Bump,
     shaped: &[DVec3],
@@ -406,7 +410,7 @@ fn anchor(
     landmarks: &Landmarks,
 ) -> DVec3 {
     let a = bump.centre;
-    let limb = !matches!(bump.region, Region::Torso | Region::Head);
+    let limb = a.z == 0.0;
     let (bone_point, facing_dir) = if limb {
         let root = landmarks.chain_joint(bump.region, 0);
         let next = landmarks.chain_joint(bump.region, 1);
@@ -423,7 +427,7 @@ fn anchor(
     let target = DVec3::new(pelvis.x + a.x * scale, pelvis.y + a.y * scale, 0.0);
     let mut best: Option<(f64, usize)> = None;
     for (i, p) in shaped.iter().enumerate() {
-        if weights[i][bump.region as usize] < 0.9 || normals[i].dot(facing_dir) < 0.3 {
+        if weights[i][bump.region as usize] < 0.6 || normals[i].dot(facing_dir) < 0.3 {
             continue;
         }
         let score = if limb {
