@@ -93,7 +93,7 @@ pub fn run(args: &SynthArgs) -> Result<(), String> {
     let preview_frames: Vec<usize> = if n <= 4 {
         (0..n).collect()
     } else {
-        (0..4).map(|i| i * (n - 1) / 3).collect()
+        (0..4).map(|i| i * n / 4).collect()
     };
     let mut previews: Vec<SynthFrame> = Vec::new();
     let mut truths = Vec::with_capacity(n);

@@ -29,6 +29,9 @@ pub enum PointLabel {
     Outlier = 3,
 }
 
+/// Most cameras tried per point, best facing first.
+const MAX_CAMERA_TRIES: usize = 6;
+
 /// Scene label of floor triangles.
 pub const FLOOR_LABEL: u8 = 255;
 
@@ -212,8 +215,10 @@ impl World {
             let x = n.dot(d);
             cos[c] = if self.two_sided[t] { x.abs() } else { x };
         }
-        // Best-facing camera first; most visible points need one ray.
-        loop {
+        // Best-facing camera first; most visible points need one ray. A point none of the
+        // best few cameras sees counts as unseen (stereo needs a good view, and this bounds the
+        // rays spent on hidden points).
+        for _ in 0..MAX_CAMERA_TRIES {
             let (c, best) = cos
                 .iter()
                 .enumerate()
@@ -232,6 +237,7 @@ impl World {
                 return to.try_normalize();
             }
         }
+        None
     }
 }
 

@@ -1,0 +1,108 @@
+//! `bodyfuse synth` and `bodyfuse eval` end to end: the folder layout, the preview, the metric of
+//! the ground truth against itself, and named errors for bad arguments and missing frames.
+#![cfg(not(target_arch = "wasm32"))]
+
+use std::path::Path;
+use std::process::Command;
+
+fn run(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_bodyfuse"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn copy_gt_as_result(seq: &Path, result: &Path, stems: &[&str]) {
+    std::fs::create_dir_all(result.join("frames")).unwrap();
+    for stem in stems {
+        let name = format!("{stem}.body.ply");
+        std::fs::copy(
+            seq.join("gt").join(&name),
+            result.join("frames").join(&name),
+        )
+        .unwrap();
+    }
+    std::fs::copy(
+        seq.join("gt/body_tpose.ply"),
+        result.join("fusion_shape.ply"),
+    )
+    .unwrap();
+}
+
+#[test]
+fn synth_writes_the_layout_and_eval_of_ground_truth_is_zero() {
+    let dir = tempfile::tempdir().unwrap();
+    let seq = dir.path().join("seq");
+    let seq_s = seq.to_str().unwrap();
+    let (ok, _, err) = run(&[
+        "synth",
+        "-o",
+        seq_s,
+        "--outfit",
+        "soccer",
+        "--motion",
+        "hips",
+        "--frames",
+        "2",
+        "--points",
+        "3000",
+        "--preview",
+        "--seed",
+        "3",
+    ]);
+    assert!(ok, "{err}");
+    let stems = ["soccer_hips.000000", "soccer_hips.000001"];
+    for stem in stems {
+        assert!(seq.join(format!("{stem}.ply")).is_file());
+        assert!(seq.join(format!("gt/{stem}.body.ply")).is_file());
+        assert_eq!(
+            std::fs::metadata(seq.join(format!("gt/{stem}.labels.bin")))
+                .unwrap()
+                .len(),
+            16 + 2 * 3000
+        );
+    }
+    let png = std::fs::read(seq.join("preview.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let truth: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(seq.join("gt/truth.json")).unwrap()).unwrap();
+    assert_eq!(truth["units"], "mm");
+    assert_eq!(truth["frames"].as_array().unwrap().len(), 2);
+
+    let result = dir.path().join("result");
+    copy_gt_as_result(&seq, &result, &stems);
+    let (ok, out, err) = run(&["eval", result.to_str().unwrap(), "--gt", seq_s, "--json"]);
+    assert!(ok, "{err}");
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(report["mean_rms_mm"], 0.0);
+    assert_eq!(report["fusion_shape"]["error_mm"]["rms"], 0.0);
+    assert!(result.join("eval.json").is_file());
+    let (ok, table, _) = run(&["eval", result.to_str().unwrap(), "--gt", seq_s]);
+    assert!(ok && table.contains("average of 2 frames"), "{table}");
+
+    // A missing result frame is an error naming it.
+    std::fs::remove_file(result.join("frames/soccer_hips.000001.body.ply")).unwrap();
+    let (ok, _, err) = run(&["eval", result.to_str().unwrap(), "--gt", seq_s]);
+    assert!(!ok && err.contains("soccer_hips.000001.body.ply"), "{err}");
+}
+
+#[test]
+fn bad_arguments_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x");
+    let out = out.to_str().unwrap();
+    let (ok, _, err) = run(&["synth", "-o", out, "--outfit", "tuxedo"]);
+    assert!(
+        !ok && err.contains("tuxedo") && err.contains("shortlong"),
+        "{err}"
+    );
+    let (ok, _, err) = run(&["synth", "-o", out, "--motion", "moonwalk"]);
+    assert!(!ok && err.contains("moonwalk"), "{err}");
+    let (ok, _, err) = run(&["eval", out, "--gt", dir.path().to_str().unwrap()]);
+    assert!(!ok && err.contains("truth.json"), "{err}");
+}
