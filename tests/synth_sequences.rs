@@ -179,10 +179,10 @@ fn personal_detail_lies_outside_the_shape_space() {
     let k = model.n_shape();
     let mut ata = vec![0.0; k * k];
     let mut atb = vec![0.0; k];
-    for i in 0..model.n_vertices() {
+    for (i, (p, t)) in rest.iter().zip(&d.template).enumerate() {
         let dirs = model.shape_dirs_of(i);
         for c in 0..3 {
-            let r = rest[i][c] - d.template[i][c];
+            let r = p[c] - t[c];
             for a in 0..k {
                 let x = dirs[c * k + a] as f64;
                 atb[a] += x * r;

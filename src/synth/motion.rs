@@ -136,8 +136,8 @@ impl Motion {
 
 const A_ARM: [f64; 4] = [0.75, 0.0, 0.12, 0.0];
 const T_ARM: [f64; 4] = [1.50, 0.0, 0.08, 0.0];
-const U_ARM: [f64; 4] = [1.55, 0.0, 1.55, 1.5708];
-const FWD_ARM: [f64; 4] = [1.45, 1.5708, 0.1, 0.0];
+const U_ARM: [f64; 4] = [1.55, 0.0, 1.55, FRAC_PI_2];
+const FWD_ARM: [f64; 4] = [1.45, FRAC_PI_2, 0.1, 0.0];
 const Z3: [f64; 3] = [0.0; 3];
 
 /// Tilt to the left, back, twist to the left, back (arms raised to the sides).

@@ -443,7 +443,7 @@ impl AliasTable {
     fn new(weights: &[f64]) -> Self {
         let n = weights.len();
         let total: f64 = weights.iter().sum();
-        if n == 0 || !(total > 0.0) {
+        if n == 0 || total.is_nan() || total <= 0.0 {
             return Self {
                 threshold: Vec::new(),
                 alias: Vec::new(),
