@@ -104,7 +104,7 @@ fn vertex(p: DVec3, q: DVec3, corner: u8) -> TriangleProjection {
 fn edge(p: DVec3, from: DVec3, to: DVec3, num: f64, den: f64, e: u8) -> TriangleProjection {
     let t = if den > 0.0 { num / den } else { 0.0 };
     let next = (e + 1) % 3;
-    if !(t > 0.0) {
+    if t.is_nan() || t <= 0.0 {
         return vertex(p, from, e);
     }
     if t >= 1.0 {

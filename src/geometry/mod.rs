@@ -7,6 +7,7 @@
 //! a native caller may split a batch over threads.
 
 pub mod bvh;
+pub mod bvh_nearest;
 pub mod closest_point_triangle;
 pub mod error;
 pub mod feature;
@@ -15,13 +16,16 @@ pub mod inside;
 pub mod mesh;
 pub mod morton;
 pub mod nearest;
+pub mod nearest_batch;
 pub mod nearest_vertex;
 pub mod pseudo_normals;
 pub mod shapes;
 pub mod surface_index;
 pub mod topology;
+mod triangle_packet;
 
-pub use bvh::{Bvh, BvhOptions, BvhUpdate, TraversalStack};
+pub use bvh::{Bvh, BvhOptions, BvhUpdate};
+pub use bvh_nearest::{LeafCandidates, TraversalStack};
 pub use closest_point_triangle::{closest_point_triangle, TriangleProjection};
 pub use error::GeometryError;
 pub use feature::{Feature, TriangleFeature};

@@ -1,11 +1,12 @@
 //! Closest point on the mesh surface with the primitive it lies on: dist() of section 4.1.
 
-use glam::DVec3;
+use glam::{DVec3, Vec3, Vec4};
 
-use super::bvh::TraversalStack;
+use super::bvh_nearest::TraversalStack;
 use super::closest_point_triangle::{closest_point_triangle, TriangleProjection};
 use super::feature::Feature;
 use super::surface_index::SurfaceIndex;
+use super::triangle_packet::PREFILTER_RELATIVE;
 
 /// The closest point of the mesh to a query point s: dist(s, M) of Eq. 3 and 4 and everything its
 /// analytic derivative needs.
@@ -55,20 +56,134 @@ struct Best {
 }
 
 impl Best {
-    fn offer(best: &mut Option<Best>, triangle: u32, projection: TriangleProjection) {
-        let better = match best {
-            None => true,
-            Some(b) => {
-                projection.distance_squared < b.projection.distance_squared
-                    || (projection.distance_squared == b.projection.distance_squared
-                        && triangle < b.triangle)
-            }
+    fn answer(&self, index: &SurfaceIndex) -> ClosestPoint {
+        let corners = index.mesh.triangles()[self.triangle as usize];
+        ClosestPoint::from_projection(self.triangle, corners, self.projection)
+    }
+
+    fn better_than(&self, other: &Best) -> bool {
+        self.projection.distance_squared < other.projection.distance_squared
+            || (self.projection.distance_squared == other.projection.distance_squared
+                && self.triangle < other.triangle)
+    }
+}
+
+/// One query's search: the exact best so far, its squared distance as the bound, and the f32
+/// form of the query for the leaf prefilter.
+pub(super) struct Search {
+    query: DVec3,
+    q32: Vec3,
+    p4: [Vec4; 3],
+    margin: f64,
+    pub(super) bound: f64,
+    best: Option<Best>,
+}
+
+impl Search {
+    /// A search for a finite `query` with no candidate yet.
+    pub(super) fn new(index: &SurfaceIndex, query: DVec3) -> Self {
+        let q = query.as_vec3();
+        Self {
+            query,
+            q32: q,
+            p4: [Vec4::splat(q.x), Vec4::splat(q.y), Vec4::splat(q.z)],
+            margin: PREFILTER_RELATIVE * (query.abs().max_element() + index.scale),
+            bound: f64::INFINITY,
+            best: None,
+        }
+    }
+
+    /// The query point.
+    pub(super) fn query(&self) -> DVec3 {
+        self.query
+    }
+
+    /// The triangle of the best candidate so far.
+    pub(super) fn best_triangle(&self) -> Option<u32> {
+        self.best.map(|b| b.triangle)
+    }
+
+    /// Evaluates mesh triangle `t` exactly (a warm start); out-of-range indices are ignored.
+    pub(super) fn offer_triangle(&mut self, index: &SurfaceIndex, t: u32) {
+        if (t as usize) < index.mesh.triangle_count() {
+            let [a, b, c] = index.mesh.triangle_positions(t as usize);
+            self.offer(t, closest_point_triangle(self.query, a, b, c));
+        }
+    }
+
+    fn offer(&mut self, triangle: u32, projection: TriangleProjection) {
+        let candidate = Best {
+            triangle,
+            projection,
         };
-        if better {
-            *best = Some(Best {
-                triangle,
-                projection,
-            });
+        if self.best.is_none_or(|b| candidate.better_than(&b)) {
+            self.bound = projection.distance_squared;
+            self.best = Some(candidate);
+        }
+    }
+
+    /// The f32 threshold a prefiltered squared distance must not exceed to be evaluated.
+    fn threshold(&self) -> f32 {
+        ((self.bound.sqrt() + self.margin).powi(2) as f32).min(f32::MAX)
+    }
+
+    /// Evaluates BVH leaf `leaf`: the f32 packet distance of its triangles, then the exact f64
+    /// closest point of those that may beat the bound, nearest first. Returns the new bound.
+    pub(super) fn visit_leaf(&mut self, index: &SurfaceIndex, leaf: usize) -> f64 {
+        let packet = &index.packets[leaf];
+        if packet.lower_bound_squared(self.q32) > self.threshold() {
+            return self.bound;
+        }
+        let approx = packet.distances_squared(self.p4);
+        let slots = index.bvh.leaf_slots(leaf);
+        let used = (1u32 << slots.len()) - 1;
+        let mut hits = approx.cmple(Vec4::splat(self.threshold())).bitmask() & used;
+        if hits == 0 {
+            return self.bound;
+        }
+        let approx = approx.to_array();
+        let first = slots.start;
+        // Nearest first, so the exact bound tightens before the others are judged.
+        while hits != 0 {
+            let mut lane = hits.trailing_zeros() as usize;
+            let mut rest = hits & (hits - 1);
+            while rest != 0 {
+                let other = rest.trailing_zeros() as usize;
+                rest &= rest - 1;
+                if approx[other] < approx[lane] {
+                    lane = other;
+                }
+            }
+            hits &= !(1 << lane);
+            if approx[lane] > self.threshold() {
+                break;
+            }
+            let slot = first + lane;
+            let triangle = index.slot_triangle[slot];
+            // The warm start's triangle was evaluated already.
+            if self.best.is_some_and(|b| b.triangle == triangle) {
+                continue;
+            }
+            let [a, b, c] = index.slot_corners[slot];
+            self.offer(triangle, closest_point_triangle(self.query, a, b, c));
+        }
+        self.bound
+    }
+
+    /// Completes the search with a BVH traversal from the current bound.
+    pub(super) fn traverse(&mut self, index: &SurfaceIndex, stack: &mut TraversalStack) {
+        let bound = self.bound;
+        index.bvh.nearest(self.query, bound, stack, |leaf| {
+            self.visit_leaf(index, leaf)
+        });
+    }
+
+    /// The answer (falls back to brute force if the f32 tree found nothing, which only meshes
+    /// with coordinates beyond f32's range can cause).
+    pub(super) fn finish(self, index: &SurfaceIndex) -> Option<ClosestPoint> {
+        match self.best {
+            Some(b) => Some(b.answer(index)),
+            None => index.closest_point_brute_force(self.query),
         }
     }
 }
@@ -91,43 +206,12 @@ impl SurfaceIndex {
         if !query.is_finite() {
             return None;
         }
-        let triangles = self.mesh.triangles();
-        let mut best: Option<Best> = None;
-        let mut bound = f64::INFINITY;
-        if let Some(t) = hint.filter(|&t| (t as usize) < triangles.len()) {
-            let [a, b, c] = self.mesh.triangle_positions(t as usize);
-            let projection = closest_point_triangle(query, a, b, c);
-            bound = projection.distance_squared;
-            Best::offer(&mut best, t, projection);
+        let mut search = Search::new(self, query);
+        if let Some(t) = hint {
+            search.offer_triangle(self, t);
         }
-        self.bvh.nearest(query, &mut bound, stack, |slot, bound| {
-            let [a, b, c] = self.slot_corners[slot];
-            let projection = closest_point_triangle(query, a, b, c);
-            if projection.distance_squared <= *bound {
-                *bound = projection.distance_squared;
-                Best::offer(&mut best, self.slot_triangle[slot], projection);
-            }
-        });
-        best.map(|b| {
-            ClosestPoint::from_projection(b.triangle, triangles[b.triangle as usize], b.projection)
-        })
-    }
-
-    /// Closest points for a batch of queries, in order, into `results` (same length).
-    ///
-    /// Each entry of `results` that already holds a result (e.g. from the previous optimiser
-    /// iteration for the same scan point) warm-starts its query; an empty entry is warm-started
-    /// from the previous query's answer, which pays off when queries are spatially coherent (scan
-    /// order, or [`super::morton::morton_order`]). Answers never depend on the hints. To run in
-    /// parallel, split `queries` and `results` into matching chunks.
-    pub fn closest_points(&self, queries: &[DVec3], results: &mut [Option<ClosestPoint>]) {
-        let mut stack = TraversalStack::default();
-        let mut previous: Option<u32> = None;
-        for (query, result) in queries.iter().zip(results.iter_mut()) {
-            let hint = result.map(|r| r.triangle).or(previous);
-            *result = self.closest_point_with(*query, hint, &mut stack);
-            previous = result.map(|r| r.triangle).or(previous);
-        }
+        search.traverse(self, stack);
+        search.finish(self)
     }
 
     /// Closest point by testing every triangle (the reference the BVH answer equals exactly).
@@ -135,14 +219,10 @@ impl SurfaceIndex {
         if !query.is_finite() {
             return None;
         }
-        let mut best: Option<Best> = None;
+        let mut search = Search::new(self, query);
         for t in 0..self.mesh.triangle_count() {
-            let [a, b, c] = self.mesh.triangle_positions(t);
-            Best::offer(&mut best, t as u32, closest_point_triangle(query, a, b, c));
+            search.offer_triangle(self, t as u32);
         }
-        let triangles = self.mesh.triangles();
-        best.map(|b| {
-            ClosestPoint::from_projection(b.triangle, triangles[b.triangle as usize], b.projection)
-        })
+        search.best.map(|b| b.answer(self))
     }
 }

@@ -4,12 +4,14 @@
 //! Uses the same BVH and traversal as the closest-point query, over the vertices instead of the
 //! triangles, so it refits as the mesh moves.
 
-use glam::DVec3;
+use glam::{DVec3, Vec4};
 use obvhs::aabb::Aabb;
 
-use super::bvh::{padded_aabb, Bvh, BvhOptions, BvhUpdate, TraversalStack};
+use super::bvh::{padded_aabb, Bvh, BvhOptions, BvhUpdate, MAX_LEAF_SIZE};
+use super::bvh_nearest::TraversalStack;
 use super::error::GeometryError;
 use super::mesh::check_finite;
+use super::triangle_packet::PREFILTER_RELATIVE;
 
 /// The nearest vertex to a query point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,14 +28,18 @@ pub struct VertexIndex {
     bvh: Bvh,
     slot_vertex: Vec<u32>,
     slot_point: Vec<DVec3>,
+    /// Each leaf's points in f32 SIMD form (x, y, z per lane; +inf on unused lanes).
+    packets: Vec<[Vec4; 3]>,
     /// Positions in vertex order (for hints).
     positions: Vec<DVec3>,
+    /// Largest absolute coordinate (scales the prefilter's margin).
+    scale: f64,
 }
 
 impl VertexIndex {
-    /// Leaf size for point sets: points are cheap to test, so leaves are larger than for triangles.
+    /// Build options: full leaves of four points (one SIMD packet).
     pub const DEFAULT_OPTIONS: BvhOptions = BvhOptions {
-        max_leaf_size: 8,
+        max_leaf_size: MAX_LEAF_SIZE,
         rebuild_cost_ratio: 1.3,
     };
 
@@ -45,9 +51,11 @@ impl VertexIndex {
             bvh,
             slot_vertex: Vec::new(),
             slot_point: Vec::new(),
+            packets: Vec::new(),
             positions: positions.to_vec(),
+            scale: 0.0,
         };
-        index.reorder_slots(positions);
+        index.reorder_slots();
         Ok(index)
     }
 
@@ -71,19 +79,17 @@ impl VertexIndex {
         }
         check_finite(positions)?;
         self.positions.copy_from_slice(positions);
-        for (slot, &v) in self.slot_vertex.iter().enumerate() {
-            self.slot_point[slot] = positions[v as usize];
-        }
-        let slot_boxes: Vec<Aabb> = self
-            .slot_point
-            .iter()
-            .map(|p| padded_aabb(std::slice::from_ref(p)))
+        self.copy_points();
+        let bvh = &self.bvh;
+        let points = &self.slot_point;
+        let leaf_boxes: Vec<Aabb> = (0..bvh.leaf_count())
+            .map(|leaf| padded_aabb(&points[bvh.leaf_slots(leaf)]))
             .collect();
         let update = self
             .bvh
-            .refit_or_rebuild(&slot_boxes, || point_boxes(positions));
+            .refit_or_rebuild(&leaf_boxes, || point_boxes(positions));
         if update == BvhUpdate::Rebuilt {
-            self.reorder_slots(positions);
+            self.reorder_slots();
         }
         Ok(update)
     }
@@ -113,22 +119,34 @@ impl VertexIndex {
                 distance_squared: bound,
             });
         }
-        self.bvh.nearest(query, &mut bound, stack, |slot, bound| {
-            let d2 = (query - self.slot_point[slot]).length_squared();
-            let vertex = self.slot_vertex[slot];
-            let better = match best {
-                None => true,
-                Some(b) => {
-                    d2 < b.distance_squared || (d2 == b.distance_squared && vertex < b.vertex)
+        let q = query.as_vec3();
+        let margin = PREFILTER_RELATIVE * (query.abs().max_element() + self.scale);
+        let threshold = |bound: f64| ((bound.sqrt() + margin).powi(2) as f32).min(f32::MAX);
+        self.bvh.nearest(query, bound, stack, |leaf| {
+            let [x, y, z] = self.packets[leaf];
+            let (dx, dy, dz) = (x - q.x, y - q.y, z - q.z);
+            let approx = (dx * dx + dy * dy + dz * dz).to_array();
+            for (lane, slot) in self.bvh.leaf_slots(leaf).enumerate() {
+                if approx[lane] > threshold(bound) {
+                    continue;
                 }
-            };
-            if better {
-                *bound = d2;
-                best = Some(NearestVertex {
-                    vertex,
-                    distance_squared: d2,
-                });
+                let d2 = (query - self.slot_point[slot]).length_squared();
+                let vertex = self.slot_vertex[slot];
+                let better = match best {
+                    None => true,
+                    Some(b) => {
+                        d2 < b.distance_squared || (d2 == b.distance_squared && vertex < b.vertex)
+                    }
+                };
+                if better {
+                    bound = d2;
+                    best = Some(NearestVertex {
+                        vertex,
+                        distance_squared: d2,
+                    });
+                }
             }
+            bound
         });
         best
     }
@@ -146,13 +164,34 @@ impl VertexIndex {
         }
     }
 
-    fn reorder_slots(&mut self, positions: &[DVec3]) {
+    fn reorder_slots(&mut self) {
         self.slot_vertex.clear();
         self.slot_vertex
             .extend_from_slice(self.bvh.primitive_order());
+        self.copy_points();
+    }
+
+    /// Copies the positions into slot order and repacks the leaves.
+    fn copy_points(&mut self) {
+        let positions = &self.positions;
         self.slot_point.clear();
         self.slot_point
             .extend(self.slot_vertex.iter().map(|&v| positions[v as usize]));
+        let bvh = &self.bvh;
+        let points = &self.slot_point;
+        self.packets.clear();
+        self.packets.extend((0..bvh.leaf_count()).map(|leaf| {
+            let mut packet = [[f32::INFINITY; 4]; 3];
+            for (lane, p) in points[bvh.leaf_slots(leaf)].iter().enumerate() {
+                for (axis, value) in p.as_vec3().to_array().into_iter().enumerate() {
+                    packet[axis][lane] = value;
+                }
+            }
+            packet.map(Vec4::from_array)
+        }));
+        self.scale = positions
+            .iter()
+            .fold(0.0, |m: f64, p| m.max(p.abs().max_element()));
     }
 }
 

@@ -1,5 +1,5 @@
 //! A deforming mesh prepared for the queries of section 4.1: connectivity, pseudo-normals and a
-//! triangle BVH, kept in step with the vertex positions.
+//! triangle BVH with per-leaf SIMD packets, kept in step with the vertex positions.
 
 use glam::DVec3;
 use obvhs::aabb::Aabb;
@@ -9,6 +9,7 @@ use super::error::GeometryError;
 use super::mesh::TriMesh;
 use super::pseudo_normals::PseudoNormals;
 use super::topology::MeshTopology;
+use super::triangle_packet::TrianglePacket;
 
 /// The body surface M(T_Est, theta) as the fitting queries it: closest points with their feature
 /// (`nearest.rs`, dist() of Eq. 3 and 4) and the inside indicator (`inside.rs`, delta_i of Eq. 4).
@@ -16,7 +17,7 @@ use super::topology::MeshTopology;
 /// Create it once per connectivity; call [`SurfaceIndex::set_positions`] after every optimiser
 /// step (refit, or rebuild when the tree has degraded). Queries take `&self`, so callers may run
 /// them from several threads over chunks of points.
-#[derive(Clone)]
+#[derive(Debug, Clone)]
 pub struct SurfaceIndex {
     pub(super) mesh: TriMesh,
     pub(super) topology: MeshTopology,
@@ -27,6 +28,12 @@ pub struct SurfaceIndex {
     /// Corner positions of each slot's triangle (copied from the mesh, so results are bitwise
     /// those of a brute-force loop over the mesh).
     pub(super) slot_corners: Vec<[DVec3; 3]>,
+    /// Each leaf's triangles in f32 SIMD form, for the prefilter.
+    pub(super) packets: Vec<TrianglePacket>,
+    /// Largest absolute vertex coordinate (scales the prefilter's margin).
+    pub(super) scale: f64,
+    /// Mean edge length (sizes the groups of the batch query).
+    pub(super) spacing: f64,
 }
 
 impl SurfaceIndex {
@@ -50,6 +57,9 @@ impl SurfaceIndex {
             bvh,
             slot_triangle: Vec::new(),
             slot_corners: Vec::new(),
+            packets: Vec::new(),
+            scale: 0.0,
+            spacing: 0.0,
         };
         index.reorder_slots();
         Ok(index)
@@ -81,11 +91,15 @@ impl SurfaceIndex {
         self.mesh.set_positions(positions)?;
         self.normals.update(&self.mesh, &self.topology);
         self.copy_corners();
-        let slot_boxes: Vec<Aabb> = self.slot_corners.iter().map(|c| padded_aabb(c)).collect();
+        let bvh = &self.bvh;
+        let corners = &self.slot_corners;
+        let leaf_boxes: Vec<Aabb> = (0..bvh.leaf_count())
+            .map(|leaf| padded_aabb(corners[bvh.leaf_slots(leaf)].as_flattened()))
+            .collect();
         let mesh = &self.mesh;
         let update = self
             .bvh
-            .refit_or_rebuild(&slot_boxes, || triangle_boxes(mesh));
+            .refit_or_rebuild(&leaf_boxes, || triangle_boxes(mesh));
         if update == BvhUpdate::Rebuilt {
             self.reorder_slots();
         }
@@ -101,7 +115,7 @@ impl SurfaceIndex {
         Ok(())
     }
 
-    /// Re-reads the BVH's slot order and the slots' corner positions.
+    /// Re-reads the BVH's slot order, then the slots' corners and packets.
     fn reorder_slots(&mut self) {
         self.slot_triangle.clear();
         self.slot_triangle
@@ -109,6 +123,7 @@ impl SurfaceIndex {
         self.copy_corners();
     }
 
+    /// Copies the corner positions into slot order and repacks the leaves.
     fn copy_corners(&mut self) {
         let mesh = &self.mesh;
         self.slot_corners.clear();
@@ -117,6 +132,21 @@ impl SurfaceIndex {
                 .iter()
                 .map(|&t| mesh.triangle_positions(t as usize)),
         );
+        let bvh = &self.bvh;
+        let corners = &self.slot_corners;
+        self.packets.clear();
+        self.packets.extend(
+            (0..bvh.leaf_count()).map(|leaf| TrianglePacket::new(&corners[bvh.leaf_slots(leaf)])),
+        );
+        self.scale = mesh
+            .positions()
+            .iter()
+            .fold(0.0, |m: f64, p| m.max(p.abs().max_element()));
+        let perimeter: f64 = corners
+            .iter()
+            .map(|[a, b, c]| a.distance(*b) + b.distance(*c) + c.distance(*a))
+            .sum();
+        self.spacing = perimeter / (3 * corners.len()).max(1) as f64;
     }
 }
 

@@ -3,7 +3,7 @@
 
 use bodyfuse::geometry::shapes::{icosphere, CapsuleBody, SplitMix64};
 use bodyfuse::geometry::{Feature, SurfaceIndex, TriMesh};
-use glam::{DVec3, Vec3};
+use glam::DVec3;
 use parry3d::query::PointQuery;
 use parry3d::shape::{TriMesh as ParryMesh, TriMeshFlags};
 
@@ -94,7 +94,7 @@ fn sign_on_a_body_like_mesh() {
             if cp.distance() < 2e-3 {
                 continue;
             }
-            let theirs = parry.project_local_point(Vec3::from(q.as_vec3()), false);
+            let theirs = parry.project_local_point(q.as_vec3(), false);
             if theirs.point.as_dvec3().distance(cp.point) < 1e-5 {
                 assert_eq!(index.is_inside(q, &cp), theirs.is_inside, "{q}");
             }

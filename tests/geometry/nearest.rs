@@ -268,3 +268,43 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn grouped_batch_equals_single_queries_on_a_body() {
+    // Dense, coherent scan-like queries (the batch groups them) with outliers and bad points.
+    let body = bodyfuse::geometry::shapes::CapsuleBody::adult();
+    let mesh = body.mesh(3000);
+    let mut queries = body.scan_points(6000, 0.05, 51);
+    queries[100] = DVec3::NAN;
+    queries[101] = DVec3::new(0.0, 1.0, 30.0);
+    let order = morton_order(&queries);
+    let sorted: Vec<DVec3> = order.iter().map(|&i| queries[i as usize]).collect();
+    let mut index = SurfaceIndex::new(mesh.clone()).unwrap();
+    for order_name in ["morton", "given"] {
+        let qs = if order_name == "morton" {
+            &sorted
+        } else {
+            &queries
+        };
+        let mut results = vec![None; qs.len()];
+        index.closest_points(qs, &mut results);
+        for (q, r) in qs.iter().zip(&results) {
+            assert_eq!(*r, index.closest_point(*q), "{order_name} order, {q}");
+        }
+        // Warm-started from those answers after the mesh moved.
+        let moved: Vec<DVec3> = mesh
+            .positions()
+            .iter()
+            .map(|&p| p + DVec3::new(p.y.sin(), 0.0, p.x.cos()) * 0.004)
+            .collect();
+        index.set_positions(&moved).unwrap();
+        index.closest_points(qs, &mut results);
+        for (k, (q, r)) in qs.iter().zip(&results).enumerate() {
+            assert_eq!(*r, index.closest_point(*q), "{order_name} order, warm, {q}");
+            if k % 10 == 0 {
+                assert_eq!(*r, index.closest_point_brute_force(*q));
+            }
+        }
+        index.set_positions(mesh.positions()).unwrap();
+    }
+}

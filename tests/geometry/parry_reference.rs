@@ -1,7 +1,7 @@
 //! Closest points and features against parry3d's point projection (f32) on the same meshes.
 
 use bodyfuse::geometry::{SurfaceIndex, TriMesh};
-use glam::{DVec3, Vec3};
+use glam::DVec3;
 use parry3d::query::PointQuery;
 use parry3d::shape::{FeatureId, TriMesh as ParryMesh};
 
@@ -49,7 +49,7 @@ fn compare(mesh: TriMesh, queries: &[DVec3]) -> (usize, usize) {
     let (mut same_feature, mut compared, mut parry_missed) = (0, 0, 0);
     for &q in queries {
         let ours = index.closest_point(q).unwrap();
-        let (proj, feature) = parry.project_local_point_and_get_feature(Vec3::from(q.as_vec3()));
+        let (proj, feature) = parry.project_local_point_and_get_feature(q.as_vec3());
         let theirs = proj.point.as_dvec3();
         let d_theirs = theirs.distance(q);
         let scale = 1.0 + q.length();
