@@ -1,7 +1,7 @@
 //! Geometry query benchmarks on a body-sized mesh (13,380 vertices, a union of 17 capsules) with
 //! 150k scan-like points: closest point (cold, chained, warm; random and Morton order), BVH refit
-//! and rebuild, nearest vertex, geodesic distances, and parry3d's projection as the reference
-//! (native only). One thread. Runs natively and as WebAssembly (wasm32-wasip1 under Node).
+//! and rebuild, nearest vertex, geodesic distances, and parry3d's projection as the reference.
+//! One thread. Runs natively and as WebAssembly (wasm32-wasip1 under Node).
 
 use std::hint::black_box;
 
@@ -10,7 +10,8 @@ use bodyfuse::geometry::{
     geodesic_distances, morton_order, ClosestPoint, GeodesicMethod, NearestVertex, SurfaceIndex,
     TraversalStack, TriMesh, VertexIndex,
 };
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::measurement::WallTime;
+use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
 use glam::DVec3;
 
 const QUERIES: usize = 150_000;
@@ -118,13 +119,11 @@ fn closest_points(c: &mut Criterion) {
             black_box(inside);
         })
     });
-    #[cfg(not(target_arch = "wasm32"))]
     parry_reference(&mut g, &s);
     g.finish();
 }
 
-#[cfg(not(target_arch = "wasm32"))]
-fn parry_reference(g: &mut criterion::BenchmarkGroup<criterion::measurement::WallTime>, s: &Scene) {
+fn parry_reference(g: &mut BenchmarkGroup<WallTime>, s: &Scene) {
     use parry3d::query::PointQuery;
     let parry = parry3d::shape::TriMesh::new(
         s.mesh.positions().iter().map(|p| p.as_vec3()).collect(),
@@ -232,11 +231,28 @@ fn geodesics(c: &mut Criterion) {
             b.iter(|| black_box(geodesic_distances(&s.mesh, &topology, &sources, method).unwrap()))
         });
     }
-    g.bench_function("fast_marching_one_source", |b| {
+    // The capsule parts are separate surfaces; a connected body-sized stand-in for one source:
+    // an icosphere (10,242 vertices) stretched to a torso-like ellipsoid.
+    let sphere = bodyfuse::geometry::shapes::icosphere(5, 1.0);
+    let ellipsoid = TriMesh::new(
+        sphere
+            .positions()
+            .iter()
+            .map(|p| *p * DVec3::new(0.25, 0.85, 0.15))
+            .collect(),
+        sphere.triangles().to_vec(),
+    )
+    .unwrap();
+    let ellipsoid_topology = bodyfuse::geometry::MeshTopology::new(&ellipsoid);
+    g.bench_function("fast_marching_one_source_ellipsoid_10k", |b| {
         b.iter(|| {
-            black_box(
-                geodesic_distances(&s.mesh, &topology, &[0], GeodesicMethod::FastMarching).unwrap(),
-            )
+            let d = geodesic_distances(
+                &ellipsoid,
+                &ellipsoid_topology,
+                &[0],
+                GeodesicMethod::FastMarching,
+            );
+            black_box(d.unwrap())
         })
     });
     g.finish();
