@@ -62,12 +62,9 @@ impl PseudoNormals {
             if n == DVec3::ZERO {
                 continue;
             }
-            for corner in 0..3 {
-                let v = tri[corner] as usize;
-                let p = positions[v];
-                let u = positions[tri[(corner + 1) % 3] as usize] - p;
-                let w = positions[tri[(corner + 2) % 3] as usize] - p;
-                self.vertex[v] += n * u.angle_between(w);
+            let angles = corner_angles(tri.map(|v| positions[v as usize]));
+            for (corner, angle) in angles.into_iter().enumerate() {
+                self.vertex[tri[corner] as usize] += n * angle;
             }
         }
         for n in &mut self.vertex {
@@ -106,4 +103,12 @@ impl PseudoNormals {
             n
         }
     }
+}
+
+/// Interior angles of a triangle with positive area at its three corners: two from `acos`, the
+/// third as their complement to pi (saves a third of the inverse cosines, the refit's hot spot).
+fn corner_angles([a, b, c]: [DVec3; 3]) -> [f64; 3] {
+    let at_a = (b - a).angle_between(c - a);
+    let at_b = (c - b).angle_between(a - b);
+    [at_a, at_b, (std::f64::consts::PI - at_a - at_b).max(0.0)]
 }

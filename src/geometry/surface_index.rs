@@ -32,7 +32,7 @@ pub struct SurfaceIndex {
     pub(super) packets: Vec<TrianglePacket>,
     /// Largest absolute vertex coordinate (scales the prefilter's margin).
     pub(super) scale: f64,
-    /// Mean edge length (sizes the groups of the batch query).
+    /// Mean edge length at the last (re)build (sizes the groups of the batch query).
     pub(super) spacing: f64,
 }
 
@@ -115,12 +115,19 @@ impl SurfaceIndex {
         Ok(())
     }
 
-    /// Re-reads the BVH's slot order, then the slots' corners and packets.
+    /// Re-reads the BVH's slot order, then the slots' corners and packets, and the mean edge
+    /// length (the batch query's grouping scale; kept between rebuilds).
     fn reorder_slots(&mut self) {
         self.slot_triangle.clear();
         self.slot_triangle
             .extend_from_slice(self.bvh.primitive_order());
         self.copy_corners();
+        let perimeter: f64 = self
+            .slot_corners
+            .iter()
+            .map(|[a, b, c]| a.distance(*b) + b.distance(*c) + c.distance(*a))
+            .sum();
+        self.spacing = perimeter / (3 * self.slot_corners.len()).max(1) as f64;
     }
 
     /// Copies the corner positions into slot order and repacks the leaves.
@@ -142,11 +149,6 @@ impl SurfaceIndex {
             .positions()
             .iter()
             .fold(0.0, |m: f64, p| m.max(p.abs().max_element()));
-        let perimeter: f64 = corners
-            .iter()
-            .map(|[a, b, c]| a.distance(*b) + b.distance(*c) + c.distance(*a))
-            .sum();
-        self.spacing = perimeter / (3 * corners.len()).max(1) as f64;
     }
 }
 
