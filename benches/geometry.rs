@@ -120,6 +120,10 @@ fn closest_points(c: &mut Criterion) {
         })
     });
     parry_reference(&mut g, &s);
+    // Sorting the scan once per frame makes it coherent (the fitting's recommended order).
+    g.bench_function("morton_order_of_the_queries", |b| {
+        b.iter(|| black_box(morton_order(&s.random)))
+    });
     g.finish();
 }
 

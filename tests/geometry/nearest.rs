@@ -308,3 +308,24 @@ fn grouped_batch_equals_single_queries_on_a_body() {
         index.set_positions(mesh.positions()).unwrap();
     }
 }
+
+#[test]
+fn indices_can_be_shared_across_threads() {
+    fn assert_send_sync<T: Send + Sync>() {}
+    assert_send_sync::<SurfaceIndex>();
+    assert_send_sync::<bodyfuse::geometry::VertexIndex>();
+    // Chunks of one batch, answered from several threads, equal the single-threaded batch.
+    let mesh = bumpy_sphere(3, 61);
+    let queries = query_points(&mesh, 4000, 62);
+    let index = SurfaceIndex::new(mesh).unwrap();
+    let mut serial = vec![None; queries.len()];
+    index.closest_points(&queries, &mut serial);
+    let mut parallel = vec![None; queries.len()];
+    std::thread::scope(|scope| {
+        for (q, r) in queries.chunks(1000).zip(parallel.chunks_mut(1000)) {
+            let index = &index;
+            scope.spawn(move || index.closest_points(q, r));
+        }
+    });
+    assert_eq!(serial, parallel);
+}
