@@ -156,18 +156,40 @@ impl CapsuleBody {
                 (rings, segments)
             })
             .collect();
-        // Hit the budget exactly by adjusting the largest part's rings and segments if possible.
+        // Hit the budget exactly by adjusting the two largest parts' rings and segments slightly.
         let count =
             |layout: &[(usize, usize)]| layout.iter().map(|(r, s)| r * s + 2).sum::<usize>();
-        if let Some(largest) = (0..layout.len()).max_by_key(|&i| layout[i].0 * layout[i].1) {
-            let others = count(&layout) - (layout[largest].0 * layout[largest].1 + 2);
-            let target = vertex_budget.saturating_sub(others + 2);
-            let (_, s0) = layout[largest];
-            let exact = (s0.saturating_sub(8).max(6)..=s0 + 8)
-                .filter(|s| target % s == 0 && target / s >= 2)
-                .min_by_key(|s| s.abs_diff(s0));
-            if let Some(s) = exact {
-                layout[largest] = (target / s, s);
+        let mut by_size: Vec<usize> = (0..layout.len()).collect();
+        by_size.sort_by_key(|&i| std::cmp::Reverse(layout[i].0 * layout[i].1));
+        if let [a, b, ..] = by_size[..] {
+            let (la, lb) = (layout[a], layout[b]);
+            let others = count(&layout) - (la.0 * la.1 + 2) - (lb.0 * lb.1 + 2);
+            let near = |x: usize, k: usize| x.saturating_sub(k).max(2)..=x + k;
+            let mut best: Option<(usize, (usize, usize), (usize, usize))> = None;
+            for sa in near(la.1, 4) {
+                for ra in near(la.0, 4) {
+                    for sb in near(lb.1, 4) {
+                        let used = others + ra * sa + 2 + 2;
+                        let Some(rest) = vertex_budget.checked_sub(used) else {
+                            continue;
+                        };
+                        if rest % sb != 0 || rest / sb < 2 {
+                            continue;
+                        }
+                        let rb = rest / sb;
+                        let change = sa.abs_diff(la.1)
+                            + ra.abs_diff(la.0)
+                            + sb.abs_diff(lb.1)
+                            + rb.abs_diff(lb.0);
+                        if best.is_none_or(|(c, ..)| change < c) {
+                            best = Some((change, (ra, sa), (rb, sb)));
+                        }
+                    }
+                }
+            }
+            if let Some((_, pa, pb)) = best {
+                layout[a] = pa;
+                layout[b] = pb;
             }
         }
         let mut positions = Vec::new();
