@@ -165,7 +165,9 @@ impl CapsuleBody {
             let (la, lb) = (layout[a], layout[b]);
             let others = count(&layout) - (la.0 * la.1 + 2) - (lb.0 * lb.1 + 2);
             let near = |x: usize, k: usize| x.saturating_sub(k).max(2)..=x + k;
-            let mut best: Option<(usize, (usize, usize), (usize, usize))> = None;
+            // (how far from the area-based layout, rings and segments of a, of b)
+            type Choice = (usize, (usize, usize), (usize, usize));
+            let mut best: Option<Choice> = None;
             for sa in near(la.1, 4) {
                 for ra in near(la.0, 4) {
                     for sb in near(lb.1, 4) {
