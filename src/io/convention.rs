@@ -154,6 +154,28 @@ impl Bounds {
         Some(Bounds { min, max })
     }
 
+    /// The bounds of `points` without their most extreme 0.1 % on each side of each axis, or
+    /// `None` when there are none: the extent of the person, not of a scanner's stray outliers
+    /// (used to detect units and up axis and to frame views).
+    pub fn of_points_robust(points: &[Vec3]) -> Option<Bounds> {
+        let exact = Bounds::of_points(points)?;
+        let trim = points.len() / 1000;
+        if trim == 0 {
+            return Some(exact);
+        }
+        let mut values = Vec::with_capacity(points.len());
+        let mut min = Vec3::ZERO;
+        let mut max = Vec3::ZERO;
+        for axis in 0..3 {
+            values.clear();
+            values.extend(points.iter().map(|p| p[axis]));
+            let last = values.len() - 1;
+            min[axis] = *values.select_nth_unstable_by(trim, f32::total_cmp).1;
+            max[axis] = *values.select_nth_unstable_by(last - trim, f32::total_cmp).1;
+        }
+        Some(Bounds { min, max })
+    }
+
     /// The smallest box holding both.
     pub fn union(self, other: Bounds) -> Bounds {
         Bounds {
@@ -391,6 +413,33 @@ mod tests {
         assert_eq!("MM".parse::<Choice<Units>>(), Ok(Choice::Forced(Units::Mm)));
         assert_eq!("z".parse::<Choice<UpAxis>>(), Ok(Choice::Forced(UpAxis::Z)));
         assert!("feet".parse::<Choice<Units>>().is_err());
+    }
+
+    #[test]
+    fn robust_bounds_ignore_stray_outliers() {
+        let mut points: Vec<Vec3> = (0..10_000)
+            .map(|i| {
+                Vec3::new(
+                    (i % 7) as f32 * 50.0,
+                    (i % 1751) as f32,
+                    (i % 3) as f32 * 100.0,
+                )
+            })
+            .collect();
+        points.push(Vec3::new(0.0, 9000.0, 0.0));
+        points.push(Vec3::new(-5000.0, -4000.0, 7000.0));
+        let exact = Bounds::of_points(&points).unwrap();
+        let robust = Bounds::of_points_robust(&points).unwrap();
+        assert_eq!(exact.max.y, 9000.0);
+        assert!(
+            robust.max.y <= 1750.0 && robust.max.y > 1700.0,
+            "{robust:?}"
+        );
+        assert!(robust.min.x >= 0.0 && robust.max.z <= 200.0, "{robust:?}");
+        let c = detect_convention(robust, Choice::Auto, Choice::Auto);
+        assert_eq!((c.units, c.up), (Units::Mm, UpAxis::Y));
+        let few = [Vec3::ZERO, Vec3::ONE];
+        assert_eq!(Bounds::of_points_robust(&few), Bounds::of_points(&few));
     }
 
     #[test]

@@ -19,6 +19,12 @@ impl Scan {
     pub fn bounds(&self) -> Option<Bounds> {
         Bounds::of_points(&self.ply.mesh.positions)
     }
+
+    /// The bounds without stray outliers ([`Bounds::of_points_robust`]): what conventions are
+    /// detected from.
+    pub fn robust_bounds(&self) -> Option<Bounds> {
+        Bounds::of_points_robust(&self.ply.mesh.positions)
+    }
 }
 
 /// A file that could not be used: its name and why.
@@ -67,7 +73,7 @@ pub fn read_scan(path: &std::path::Path) -> Result<Scan, ScanError> {
 }
 
 /// The convention shared by a whole sequence: detected once from the union of its frames'
-/// bounds (a person moving still has one height and one up axis), or forced.
+/// robust bounds (a person moving still has one height and one up axis), or forced.
 pub fn sequence_convention<'a>(
     frames: impl IntoIterator<Item = &'a Scan>,
     units: Choice<Units>,
@@ -75,7 +81,7 @@ pub fn sequence_convention<'a>(
 ) -> Option<Convention> {
     let bounds = frames
         .into_iter()
-        .filter_map(Scan::bounds)
+        .filter_map(Scan::robust_bounds)
         .reduce(Bounds::union)?;
     Some(detect_convention(bounds, units, up))
 }

@@ -3,7 +3,8 @@
 
 use super::convention::SequenceConvention;
 use crate::io::convention::Bounds;
-use crate::io::ply::{read_ply, PlyMesh};
+use crate::io::ply::PlyMesh;
+use crate::io::scan::parse_scan;
 use js_sys::{Float32Array, Uint8Array};
 use wasm_bindgen::prelude::*;
 
@@ -29,14 +30,15 @@ pub fn parse_frame(name: &str, bytes: &[u8]) -> Result<ParsedFrame, JsError> {
 impl ParsedFrame {
     /// [`parse_frame`] with the message as a plain string.
     pub fn read(name: &str, bytes: &[u8]) -> Result<ParsedFrame, String> {
-        let file = read_ply(bytes).map_err(|e| format!("{name}: {e}"))?;
-        let bounds = Bounds::of_points(&file.mesh.positions)
-            .ok_or_else(|| format!("{name}: the file has no vertices"))?;
+        let scan = parse_scan(name, bytes).map_err(|e| e.to_string())?;
+        let bounds = scan
+            .robust_bounds()
+            .ok_or_else(|| format!("{name}: the file holds no usable points"))?;
         Ok(ParsedFrame {
-            name: name.to_string(),
-            mesh: file.mesh,
+            name: scan.name,
             bounds,
-            warnings: file.warnings.iter().map(ToString::to_string).collect(),
+            warnings: scan.ply.warnings.iter().map(ToString::to_string).collect(),
+            mesh: scan.ply.mesh,
         })
     }
 

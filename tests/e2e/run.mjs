@@ -55,9 +55,17 @@ function sequence() {
 }
 
 /** The sequence's height in metres: the extent along Z of every frame together. */
+/** The person's height as the core detects it: per frame the Z extent without the most extreme
+ * 0.1 % on each side (stray outliers), then the union over frames. */
 function sequenceHeight() {
-  const z = Array.from({ length: FRAMES }, (_, k) => personPoints(k, FRAMES).map(({ p }) => p[2])).flat();
-  return Math.max(...z) - Math.min(...z);
+  let [lo, hi] = [Infinity, -Infinity];
+  for (let k = 0; k < FRAMES; k++) {
+    const z = personPoints(k, FRAMES).map(({ p }) => p[2]).sort((a, b) => a - b);
+    const trim = Math.floor(z.length / 1000);
+    lo = Math.min(lo, z[trim]);
+    hi = Math.max(hi, z[z.length - 1 - trim]);
+  }
+  return hi - lo;
 }
 
 /** Pixel statistics: how many differ from the background (the corner pixel) and their box. */
