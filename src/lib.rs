@@ -10,6 +10,7 @@ pub mod eval;
 pub mod geometry;
 pub mod io;
 pub mod model;
+pub mod output;
 pub mod preview;
 pub mod synth;
 

@@ -1,6 +1,5 @@
 //! The embedded default model: figures, checksum, symmetry, parts, presets, prior, round trips.
 
-use bodyfuse::io::body_export::{export_instance, BodyFormat};
 use bodyfuse::model::default_model::{default_model, DEFAULT_MODEL_GLB, DEFAULT_MODEL_SHA256};
 use bodyfuse::model::glb::{read_model, write_model, Instance};
 use bodyfuse::model::presets::preset_pose;
@@ -8,6 +7,7 @@ use bodyfuse::model::shape::{joints, shaped_vertices};
 use bodyfuse::model::synthetic::SplitMix;
 use bodyfuse::model::unpose::unpose_vertices;
 use bodyfuse::model::{load_model, ModelError, Part, Pose, PosedBody, Template};
+use bodyfuse::output::body_export::{export_instance, BodyFormat};
 use glam::DVec3;
 use sha2::{Digest, Sha256};
 

@@ -1,9 +1,9 @@
 //! `bodyfuse model info` and `bodyfuse model export`: inspect a body model and write instances.
 
-use bodyfuse::io::body_export::{export_instance, BodyFormat};
 use bodyfuse::model::default_model::{default_model, DEFAULT_MODEL_GLB};
 use bodyfuse::model::presets::{preset_pose, PRESETS};
 use bodyfuse::model::{load_model, BodyModel, Part, Pose};
+use bodyfuse::output::body_export::{export_instance, BodyFormat};
 use clap::{Args, Subcommand};
 use glam::DVec3;
 use sha2::{Digest, Sha256};

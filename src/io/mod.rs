@@ -1,7 +1,8 @@
-//! Reading and writing scans: the PLY format, frame sequences, and unit / up-axis conventions.
+//! Reading and writing files: the PLY, OBJ and glb formats, frame sequences, and unit / up-axis
+//! conventions. Nothing here knows about the body model.
 
-pub mod body_export;
 pub mod convention;
+pub mod glb;
 pub mod obj;
 pub mod ply;
 pub mod scan;

@@ -4,6 +4,7 @@
 
 mod accessor;
 mod read;
+pub(crate) mod skinned;
 mod write;
 
 pub use read::read_model;

@@ -1,7 +1,7 @@
 //! Writes a body model instance (shape `beta`, pose `theta`, translation) as PLY, OBJ or glb.
 
-use super::obj::write_obj;
-use super::ply::{write_ply_to_vec, Format, PlyMesh};
+use crate::io::obj::write_obj;
+use crate::io::ply::{write_ply_to_vec, Format, PlyMesh};
 use crate::model::glb::{write_model, Instance};
 use crate::model::normals::vertex_normals;
 use crate::model::{BodyModel, Pose, PosedBody, Template};
