@@ -6,6 +6,7 @@
 //! `io` -> model/geometry -> fitting -> pipeline -> outputs. The web bindings and the renderer are
 //! leaves that only exist in the browser build (`wasm32-unknown-unknown`) and that the core never imports.
 
+pub mod fit;
 pub mod geometry;
 pub mod io;
 pub mod model;

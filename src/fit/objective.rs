@@ -1,0 +1,112 @@
+//! What is minimised: the weights lambda and robust scales of section 4.1's terms, the coupling
+//! target of Eq. 5 (M(beta, 0), or a fixed template as in section 4.3), and the normalisation.
+
+use glam::DVec3;
+
+/// The lambdas of section 4.1. Defaults are the paper's BUFF values (section 6.2): skin 100,
+/// outside 100, fit 3, coupling 1; the paper gives none for the prior (1 here, see
+/// `docs/fitting.md`). `model_to_scan` is the initialisation's two-way term, off in the
+/// objective proper.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Weights {
+    /// lambda_skin (Eq. 3).
+    pub skin: f64,
+    /// lambda_outside (Eq. 4).
+    pub outside: f64,
+    /// lambda_fit (Geman-McClure on every cloth point; 1 for wide clothing, section 6.2).
+    pub fit: f64,
+    /// lambda_cpl (Eq. 5).
+    pub coupling: f64,
+    /// lambda_prior (Eq. 6).
+    pub prior: f64,
+    /// Weight of the optional shape prior `|beta|^2` (beta has unit variance); 0 = off, as the
+    /// paper found it made no significant difference.
+    pub shape_prior: f64,
+    /// Weight of the model-to-scan term (model vertex to nearest scan point, Geman-McClure);
+    /// used by the initialisation only.
+    pub model_to_scan: f64,
+}
+
+impl Default for Weights {
+    fn default() -> Self {
+        Self {
+            skin: 100.0,
+            outside: 100.0,
+            fit: 3.0,
+            coupling: 1.0,
+            prior: 1.0,
+            shape_prior: 0.0,
+            model_to_scan: 0.0,
+        }
+    }
+}
+
+/// Scales sigma of the Geman-McClure penalties, in metres (where a residual pays half the
+/// saturated cost `sigma^2`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobustScales {
+    /// sigma of E_skin (Eq. 3): skin points farther than this are treated as outliers.
+    pub skin: f64,
+    /// sigma of E_fit: cloth within about this distance pulls the body, looser cloth barely.
+    pub fit: f64,
+    /// sigma of the initialisation's model-to-scan term.
+    pub model_to_scan: f64,
+}
+
+impl Default for RobustScales {
+    fn default() -> Self {
+        Self {
+            skin: 0.02,
+            fit: 0.01,
+            model_to_scan: 0.05,
+        }
+    }
+}
+
+/// What T_Est's edges are coupled to in Eq. 5.
+#[derive(Clone, Copy, Debug)]
+pub enum CouplingTarget<'a> {
+    /// The model's shape `M(beta, 0)` (section 4.1): couples T_Est and beta both ways.
+    Model,
+    /// A fixed template with the model's topology, e.g. the fusion shape T_Fu (section 4.3, Eq. 8).
+    Fixed(&'a [DVec3]),
+}
+
+/// How the data terms are scaled against the coupling and prior (the paper does not say).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum DataNormalisation {
+    /// Sums over scan points multiplied by `N_model_vertices / N_scan_points`: the data terms
+    /// weigh as if the scan had one point per model vertex, whatever its density or subsample.
+    #[default]
+    ModelVertices,
+    /// Plain sums over scan points (the weights then depend on the scan's density).
+    Sum,
+}
+
+/// The objective of section 4.1 apart from the data: weights, scales, coupling, normalisation.
+#[derive(Clone, Copy, Debug)]
+pub struct Objective<'a> {
+    /// The lambdas.
+    pub weights: Weights,
+    /// Robust scales (metres).
+    pub scales: RobustScales,
+    /// Eq. 5's target.
+    pub coupling: CouplingTarget<'a>,
+    /// Per-vertex coupling weights `w` of Eq. 5 (`None`: the model's own, larger on hands,
+    /// feet and cavities). An edge's weight is the mean of its two vertices'.
+    pub coupling_weights: Option<&'a [f64]>,
+    /// How data terms are normalised.
+    pub normalisation: DataNormalisation,
+}
+
+impl Default for Objective<'_> {
+    fn default() -> Self {
+        Self {
+            weights: Weights::default(),
+            scales: RobustScales::default(),
+            coupling: CouplingTarget::Model,
+            coupling_weights: None,
+            normalisation: DataNormalisation::default(),
+        }
+    }
+}

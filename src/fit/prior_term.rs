@@ -1,0 +1,66 @@
+//! E_prior, Eq. 6: the Mahalanobis pose prior `(theta - mu)^T Sigma^-1 (theta - mu)` through the
+//! model's [`PosePrior`] Gauss-Newton residuals, and the optional shape prior `|beta|^2`
+//! (beta has unit variance in the default model).
+
+use crate::model::{BodyModel, PosePrior};
+
+/// The weighted prior energies `(lambda_prior E_prior, lambda_shape |beta|^2)`.
+pub fn prior_energy(
+    prior: &PosePrior,
+    theta: &[f64],
+    beta: &[f64],
+    l_pose: f64,
+    l_shape: f64,
+) -> (f64, f64) {
+    let pose = if l_pose > 0.0 {
+        l_pose * prior.energy(theta)
+    } else {
+        0.0
+    };
+    let shape = l_shape * beta.iter().map(|b| b * b).sum::<f64>();
+    (pose, shape)
+}
+
+/// Adds the priors' Gauss-Newton blocks over the model's global columns (pose `3j + a`, shape
+/// `3J + k`): `H += l L^T L`, `g += l L^T r` for the pose, `H += l_s I`, `g += l_s beta` for the
+/// shape. `hessian` is `P x P` row-major with `P` the model's global column count.
+pub fn add_prior_blocks(
+    model: &BodyModel,
+    theta: &[f64],
+    beta: &[f64],
+    l_pose: f64,
+    l_shape: f64,
+    hessian: &mut [f64],
+    gradient: &mut [f64],
+) {
+    let p = gradient.len();
+    let n = model.n_pose();
+    if l_pose > 0.0 {
+        let prior = &model.data().pose_prior;
+        let l = prior.residual_jacobian();
+        let mut r = vec![0.0; n];
+        prior.residuals(theta, &mut r);
+        for row in 0..n {
+            if r[row] == 0.0 && l[row * n + row] == 0.0 {
+                continue;
+            }
+            for a in row..n {
+                let la = l[row * n + a];
+                if la == 0.0 {
+                    continue;
+                }
+                gradient[a] += l_pose * la * r[row];
+                for b in row..n {
+                    hessian[a * p + b] += l_pose * la * l[row * n + b];
+                }
+            }
+        }
+    }
+    if l_shape > 0.0 {
+        for (k, &b) in beta.iter().enumerate() {
+            let c = n + k;
+            hessian[c * p + c] += l_shape;
+            gradient[c] += l_shape * b;
+        }
+    }
+}

@@ -1,0 +1,186 @@
+//! The scan as the fit sees it: points in the internal frame (metres, +Y up), each labelled skin
+//! or cloth (section 4: S_skin and S_cloth) with its skin weight g (Eq. 3), kept in Morton order
+//! so that consecutive closest-point queries are spatially coherent.
+
+use super::error::FitError;
+use crate::geometry::morton_order;
+use glam::DVec3;
+
+/// Whether a scan point is skin (Eq. 3) or cloth (Eq. 4 and E_fit).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PointLabel {
+    /// In S_skin: fitted tightly (E_skin).
+    Skin,
+    /// In S_cloth: kept outside the body (E_outside) and loosely fitted (E_fit).
+    Cloth,
+}
+
+/// A scan ready for fitting: finite points in metres (+Y up, the model's frame), labels and
+/// per-point skin weights g (1 until [`super::skin_weight`] sets them).
+#[derive(Clone, Debug)]
+pub struct FitScan {
+    points: Vec<DVec3>,
+    labels: Vec<PointLabel>,
+    skin_weights: Vec<f64>,
+    /// For each stored point, its index in the caller's input.
+    source: Vec<u32>,
+}
+
+impl FitScan {
+    /// A scan from points in metres, +Y up, and their labels (`None`: every point is cloth, the
+    /// paper's all-cloth mode). Non-finite points are dropped; an empty result is an error.
+    pub fn new(points: &[DVec3], labels: Option<&[PointLabel]>) -> Result<Self, FitError> {
+        if let Some(l) = labels {
+            if l.len() != points.len() {
+                return Err(FitError::Invalid(format!(
+                    "{} labels for {} points",
+                    l.len(),
+                    points.len()
+                )));
+            }
+        }
+        let order = morton_order(points);
+        let mut scan = Self {
+            points: Vec::with_capacity(points.len()),
+            labels: Vec::with_capacity(points.len()),
+            skin_weights: Vec::with_capacity(points.len()),
+            source: Vec::with_capacity(points.len()),
+        };
+        for i in order {
+            let p = points[i as usize];
+            if !p.is_finite() {
+                continue;
+            }
+            scan.points.push(p);
+            scan.labels
+                .push(labels.map_or(PointLabel::Cloth, |l| l[i as usize]));
+            scan.skin_weights.push(1.0);
+            scan.source.push(i);
+        }
+        if scan.points.is_empty() {
+            return Err(FitError::EmptyScan);
+        }
+        Ok(scan)
+    }
+
+    /// A scan whose every point is skin (section 4.2's cloth alignment treats all points so).
+    pub fn all_skin(points: &[DVec3]) -> Result<Self, FitError> {
+        let labels = vec![PointLabel::Skin; points.len()];
+        Self::new(points, Some(&labels))
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Never true (construction rejects empty scans).
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// The points (Morton order).
+    pub fn points(&self) -> &[DVec3] {
+        &self.points
+    }
+
+    /// The labels, one per point.
+    pub fn labels(&self) -> &[PointLabel] {
+        &self.labels
+    }
+
+    /// The skin weights g(s_i) of Eq. 3, one per point (ignored on cloth points).
+    pub fn skin_weights(&self) -> &[f64] {
+        &self.skin_weights
+    }
+
+    /// Each point's index in the input given to [`FitScan::new`].
+    pub fn source_indices(&self) -> &[u32] {
+        &self.source
+    }
+
+    /// Number of skin points.
+    pub fn skin_count(&self) -> usize {
+        self.labels
+            .iter()
+            .filter(|&&l| l == PointLabel::Skin)
+            .count()
+    }
+
+    /// Replaces the skin weights (one per point, each in [0, 1]).
+    pub fn set_skin_weights(&mut self, weights: Vec<f64>) -> Result<(), FitError> {
+        if weights.len() != self.points.len() || weights.iter().any(|w| !(0.0..=1.0).contains(w)) {
+            return Err(FitError::Invalid(
+                "skin weights must be one value in [0, 1] per point".into(),
+            ));
+        }
+        self.skin_weights = weights;
+        Ok(())
+    }
+
+    /// About `count` points spread evenly over the scan (every k-th point in Morton order, so
+    /// spatially uniform); the whole scan when `count >= len`. Deterministic.
+    pub fn subsample(&self, count: usize) -> FitScan {
+        let n = self.points.len();
+        if count >= n || count == 0 {
+            return self.clone();
+        }
+        let picks: Vec<usize> = (0..count).map(|k| k * n / count).collect();
+        FitScan {
+            points: picks.iter().map(|&i| self.points[i]).collect(),
+            labels: picks.iter().map(|&i| self.labels[i]).collect(),
+            skin_weights: picks.iter().map(|&i| self.skin_weights[i]).collect(),
+            source: picks.iter().map(|&i| self.source[i]).collect(),
+        }
+    }
+
+    /// The same points moved by `f` (e.g. a change of frame), re-sorted in Morton order.
+    pub fn map_points(&self, f: impl Fn(DVec3) -> DVec3) -> Result<FitScan, FitError> {
+        let moved: Vec<DVec3> = self.points.iter().map(|&p| f(p)).collect();
+        let mut out = FitScan::new(&moved, Some(&self.labels))?;
+        out.skin_weights = out
+            .source
+            .iter()
+            .map(|&i| self.skin_weights[i as usize])
+            .collect();
+        out.source = out
+            .source
+            .iter()
+            .map(|&i| self.source[i as usize])
+            .collect();
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn drops_non_finite_points_and_rejects_empty_scans() {
+        let pts = [DVec3::ZERO, DVec3::NAN, DVec3::ONE];
+        let s = FitScan::new(&pts, None).unwrap();
+        assert_eq!(s.len(), 2);
+        assert!(s.labels().iter().all(|&l| l == PointLabel::Cloth));
+        assert!(s.source_indices().iter().all(|&i| i != 1));
+        assert_eq!(
+            FitScan::new(&[DVec3::NAN], None).unwrap_err(),
+            FitError::EmptyScan
+        );
+        assert_eq!(FitScan::new(&[], None).unwrap_err(), FitError::EmptyScan);
+        assert!(FitScan::new(&pts, Some(&[PointLabel::Skin])).is_err());
+    }
+
+    #[test]
+    fn subsample_is_even_and_deterministic() {
+        let pts: Vec<DVec3> = (0..1000)
+            .map(|i| DVec3::new(i as f64 * 0.001, 0.0, 0.0))
+            .collect();
+        let s = FitScan::all_skin(&pts).unwrap();
+        let a = s.subsample(100);
+        assert_eq!(a.len(), 100);
+        assert_eq!(a.points(), s.subsample(100).points());
+        assert_eq!(s.subsample(5000).len(), 1000);
+        assert_eq!(a.skin_count(), 100);
+    }
+}
