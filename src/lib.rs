@@ -6,10 +6,13 @@
 //! `io` -> model/geometry -> fitting -> pipeline -> outputs. The web bindings and the renderer are
 //! leaves that only exist in the browser build (`wasm32-unknown-unknown`) and that the core never imports.
 
+pub mod eval;
 pub mod fit;
 pub mod geometry;
 pub mod io;
 pub mod model;
+pub mod preview;
+pub mod synth;
 
 #[cfg(all(target_arch = "wasm32", target_os = "unknown"))]
 pub mod render;
