@@ -4,8 +4,8 @@
 use glam::DVec3;
 
 /// The lambdas of section 4.1. Defaults are the paper's BUFF values (section 6.2): skin 100,
-/// outside 100, fit 3, coupling 1; the paper gives none for the prior (1 here, see
-/// `docs/fitting.md`). `model_to_scan` is the initialisation's two-way term, off in the
+/// outside 100, fit 3, coupling 1; the paper gives none for the prior (0.01 here,
+/// measured in `docs/fitting.md`). `model_to_scan` is the initialisation's two-way term, off in the
 /// objective proper.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Weights {
@@ -34,7 +34,7 @@ impl Default for Weights {
             outside: 100.0,
             fit: 3.0,
             coupling: 1.0,
-            prior: 1.0,
+            prior: 0.01,
             shape_prior: 0.0,
             model_to_scan: 0.0,
         }

@@ -222,6 +222,19 @@ impl Workspace {
         Ok(e)
     }
 
+    /// Evaluates and linearises `problem` at `state`, returning the normal equations (`H` and the
+    /// half-gradient `g`, `dE/dx = 2 g`) for inspection (tests, diagnostics).
+    pub fn linearize_at(
+        &mut self,
+        problem: &Problem,
+        state: &FitState,
+    ) -> Result<&NormalEquations, FitError> {
+        self.evaluate(problem, state)?;
+        let k = self.system_index(problem.model, problem.free)?;
+        self.linearize(problem, state, k)?;
+        Ok(&self.systems[k].equations)
+    }
+
     /// Linearises at the state of the last [`Workspace::evaluate`] into system `k`.
     fn linearize(&mut self, problem: &Problem, state: &FitState, k: usize) -> Result<(), FitError> {
         let model = problem.model;

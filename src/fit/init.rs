@@ -1,0 +1,305 @@
+//! Automatic initialisation of a first frame, with no landmarks and no manual input.
+//!
+//! The scan must already be in the internal frame (metres, +Y up: `io::convention` maps a file's
+//! units and up axis). Then: the floor and the height are read off the scan's vertical extent,
+//! the height sets beta along the model's height direction, several facing directions (yaw about
+//! +Y) are each tried with a short model-only fit on a small subsample, the lowest energy wins,
+//! and a longer model-only fit (beta, theta, translation) refines the coarse pose. Both fits use a
+//! two-way data term, scan-to-model (every point as skin) and model-to-scan (every third model
+//! vertex to its nearest scan point), with wide robust scales; the pose prior keeps the pose
+//! plausible. A result that does not explain the scan is an error naming the reason.
+
+use super::error::FitError;
+use super::objective::{Objective, RobustScales, Weights};
+use super::progress::{FitEvent, FitStage, Progress};
+use super::scan::FitScan;
+use super::solver::{minimize, Problem, SolverOptions, StageReport, Workspace};
+use super::variables::{FitState, FreeVariables};
+use crate::geometry::VertexIndex;
+use crate::io::convention::PLAUSIBLE_HEIGHT_M;
+use crate::model::shape::shaped_vertices;
+use crate::model::BodyModel;
+use glam::DVec3;
+use std::ops::ControlFlow;
+
+/// Settings of [`initialise`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InitOptions {
+    /// Facing directions tried, evenly spaced in yaw.
+    pub yaw_hypotheses: usize,
+    /// Scan points for each hypothesis' short fit.
+    pub hypothesis_points: usize,
+    /// Iterations of each hypothesis' short fit.
+    pub hypothesis_iterations: usize,
+    /// Scan points for the coarse-pose fit.
+    pub coarse_points: usize,
+    /// Iterations of the coarse-pose fit.
+    pub coarse_iterations: usize,
+    /// Weights of the two-way objective (skin = scan-to-model, model_to_scan, prior).
+    pub weights: Weights,
+    /// Its robust scales (metres).
+    pub scales: RobustScales,
+    /// Fewest usable scan points.
+    pub min_points: usize,
+    /// Largest accepted median scan-to-body distance after the coarse fit (metres).
+    pub max_median_distance: f64,
+    /// Smallest accepted fraction of scan points within `coverage_distance` of the body, and of
+    /// body vertices within it of the scan.
+    pub min_coverage: f64,
+    /// The distance of the coverage tests (metres).
+    pub coverage_distance: f64,
+}
+
+impl Default for InitOptions {
+    fn default() -> Self {
+        Self {
+            yaw_hypotheses: 4,
+            hypothesis_points: 1500,
+            hypothesis_iterations: 6,
+            coarse_points: 5000,
+            coarse_iterations: 30,
+            weights: Weights {
+                skin: 100.0,
+                outside: 0.0,
+                fit: 0.0,
+                coupling: 0.0,
+                prior: 1.0,
+                shape_prior: 0.1,
+                model_to_scan: 100.0,
+            },
+            scales: RobustScales {
+                skin: 0.05,
+                fit: 0.05,
+                model_to_scan: 0.05,
+            },
+            min_points: 300,
+            max_median_distance: 0.03,
+            min_coverage: 0.5,
+            coverage_distance: 0.05,
+        }
+    }
+}
+
+/// What the initialisation found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InitReport {
+    /// The scan's floor height (metres, its 0.5 % height quantile).
+    pub floor: f64,
+    /// The scan's apparent height (metres).
+    pub height: f64,
+    /// Each hypothesis' yaw (radians) and energy after its short fit.
+    pub hypotheses: Vec<(f64, f64)>,
+    /// The chosen yaw.
+    pub yaw: f64,
+    /// Median scan-to-body distance after the coarse fit (metres).
+    pub median_distance: f64,
+    /// Fraction of scan points near the body after the coarse fit.
+    pub scan_coverage: f64,
+    /// Fraction of body vertices near the scan after the coarse fit.
+    pub body_coverage: f64,
+    /// The stages run (hypotheses, then the coarse fit).
+    pub stages: Vec<StageReport>,
+}
+
+fn quantile(values: &mut [f64], q: f64) -> f64 {
+    let k = ((values.len() - 1) as f64 * q).round() as usize;
+    let (_, v, _) = values.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
+    *v
+}
+
+/// beta along the model's height direction (minimal norm) giving rest height `height`.
+fn beta_for_height(model: &BodyModel, height: f64) -> Vec<f64> {
+    let k = model.n_shape();
+    let rest = shaped_vertices(model, &[]);
+    let (top, bottom) = extreme_vertices(&rest);
+    let h0 = rest[top].y - rest[bottom].y;
+    let (dt, db) = (model.shape_dirs_of(top), model.shape_dirs_of(bottom));
+    let grad: Vec<f64> = (0..k)
+        .map(|j| dt[k + j] as f64 - db[k + j] as f64)
+        .collect();
+    let g2: f64 = grad.iter().map(|g| g * g).sum();
+    let mut beta = vec![0.0; k];
+    if g2 > 0.0 {
+        let s = (height - h0) / g2;
+        for (b, g) in beta.iter_mut().zip(&grad) {
+            *b = (s * g).clamp(-2.5, 2.5);
+        }
+    }
+    beta
+}
+
+fn extreme_vertices(v: &[DVec3]) -> (usize, usize) {
+    let mut top = 0;
+    let mut bottom = 0;
+    for (i, p) in v.iter().enumerate() {
+        if p.y > v[top].y {
+            top = i;
+        }
+        if p.y < v[bottom].y {
+            bottom = i;
+        }
+    }
+    (top, bottom)
+}
+
+/// A rest-pose state with shape `beta`, turned by `yaw` about +Y (about the root joint), standing
+/// on `floor` with its horizontal centre at `centre`.
+fn placed_state(model: &BodyModel, beta: &[f64], yaw: f64, floor: f64, centre: DVec3) -> FitState {
+    let mut state = FitState::rest(model);
+    state.beta.copy_from_slice(beta);
+    state.pose.rotations[0] = DVec3::new(0.0, yaw, 0.0);
+    let rest = shaped_vertices(model, beta);
+    let root = crate::model::shape::joints(model, beta)[0];
+    let rot = glam::DMat3::from_rotation_y(yaw);
+    let (_, bottom) = extreme_vertices(&rest);
+    let mean = rest.iter().copied().sum::<DVec3>() / rest.len() as f64;
+    let turned_mean = rot * (mean - root) + root;
+    state.pose.translation = DVec3::new(
+        centre.x - turned_mean.x,
+        floor - rest[bottom].y,
+        centre.z - turned_mean.z,
+    );
+    state
+}
+
+/// Finds a first body for `scan` (internal frame) by itself: shape from the height, facing by
+/// hypotheses, coarse pose by a two-way model-only fit. Fails with a reason when the scan is
+/// unusable or nothing explains it.
+pub fn initialise(
+    model: &BodyModel,
+    scan: &FitScan,
+    options: &InitOptions,
+    ws: &mut Workspace,
+    progress: &mut dyn Progress,
+) -> Result<(FitState, InitReport), FitError> {
+    if scan.len() < options.min_points {
+        return Err(FitError::TooFewPoints {
+            got: scan.len(),
+            need: options.min_points,
+        });
+    }
+    let mut ys: Vec<f64> = scan.points().iter().map(|p| p.y).collect();
+    let floor = quantile(&mut ys, 0.005);
+    let top = quantile(&mut ys, 0.995);
+    let height = top - floor;
+    let (lo, hi) = PLAUSIBLE_HEIGHT_M;
+    if !(lo..=hi).contains(&height) {
+        return Err(FitError::Implausible(format!(
+            "height {height:.2} m (a person in metres, +Y up, is {lo}-{hi} m; check the units and up axis)"
+        )));
+    }
+    let mut xs: Vec<f64> = scan.points().iter().map(|p| p.x).collect();
+    let mut zs: Vec<f64> = scan.points().iter().map(|p| p.z).collect();
+    let centre = DVec3::new(quantile(&mut xs, 0.5), 0.0, quantile(&mut zs, 0.5));
+    let beta = beta_for_height(model, height);
+
+    let objective = Objective {
+        weights: options.weights,
+        scales: options.scales,
+        ..Objective::default()
+    };
+    let free = FreeVariables::model_only(model);
+    let small = FitScan::all_skin(scan.subsample(options.hypothesis_points).points())?;
+    let mut report = InitReport {
+        floor,
+        height,
+        hypotheses: Vec::new(),
+        yaw: 0.0,
+        median_distance: f64::NAN,
+        scan_coverage: 0.0,
+        body_coverage: 0.0,
+        stages: Vec::new(),
+    };
+    let mut best: Option<(f64, FitState)> = None;
+    let n_hyp = options.yaw_hypotheses.max(1);
+    for h in 0..n_hyp {
+        let yaw = std::f64::consts::TAU * h as f64 / n_hyp as f64;
+        let mut state = placed_state(model, &beta, yaw, floor, centre);
+        let problem = Problem {
+            model,
+            scan: &small,
+            objective,
+            free,
+            stage: FitStage::Orientation,
+        };
+        let solver = SolverOptions {
+            max_iterations: options.hypothesis_iterations,
+            ..SolverOptions::default()
+        };
+        let stage = minimize(&problem, &mut state, &solver, ws, progress)?;
+        let e = stage.energies.total();
+        report.hypotheses.push((yaw, e));
+        report.stages.push(stage);
+        if best.as_ref().is_none_or(|(b, _)| e < *b) {
+            report.yaw = yaw;
+            best = Some((e, state));
+        }
+    }
+    let (_, mut state) = best.expect("at least one hypothesis");
+    let note = format!(
+        "facing: yaw {:.0} degrees chosen among {} hypotheses",
+        report.yaw.to_degrees(),
+        n_hyp
+    );
+    if progress.event(&FitEvent::Note(&note)) == ControlFlow::Break(()) {
+        return Err(FitError::Cancelled);
+    }
+
+    let coarse = FitScan::all_skin(scan.subsample(options.coarse_points).points())?;
+    let problem = Problem {
+        model,
+        scan: &coarse,
+        objective,
+        free,
+        stage: FitStage::CoarsePose,
+    };
+    let solver = SolverOptions {
+        max_iterations: options.coarse_iterations,
+        ..SolverOptions::default()
+    };
+    report
+        .stages
+        .push(minimize(&problem, &mut state, &solver, ws, progress)?);
+
+    // Does the body explain the scan, and does the scan cover the body?
+    let mut d: Vec<f64> = ws
+        .data
+        .closest_points()
+        .iter()
+        .map(|c| c.map_or(f64::INFINITY, |c| c.distance()))
+        .collect();
+    let near = options.coverage_distance;
+    report.scan_coverage = d.iter().filter(|&&x| x < near).count() as f64 / d.len() as f64;
+    report.median_distance = quantile(&mut d, 0.5);
+    let scan_index = VertexIndex::new(coarse.points())?;
+    let body = &ws.data.posed.vertices;
+    let mut nearest = vec![None; body.len()];
+    scan_index.nearest_vertices(body, &mut nearest);
+    report.body_coverage = nearest
+        .iter()
+        .filter(|n| n.is_some_and(|n| n.distance_squared < near * near))
+        .count() as f64
+        / body.len() as f64;
+    if report.median_distance > options.max_median_distance {
+        return Err(FitError::InitialisationFailed(format!(
+            "the best body leaves the scan {:.1} mm away (median; at most {:.1} mm accepted)",
+            report.median_distance * 1e3,
+            options.max_median_distance * 1e3
+        )));
+    }
+    if report.scan_coverage < options.min_coverage {
+        return Err(FitError::InitialisationFailed(format!(
+            "only {:.0} % of the scan lies within {:.0} mm of the best body",
+            100.0 * report.scan_coverage,
+            near * 1e3
+        )));
+    }
+    if report.body_coverage < options.min_coverage {
+        return Err(FitError::InitialisationFailed(format!(
+            "the best body lies outside the scan: only {:.0} % of it is within {:.0} mm of a scan point",
+            100.0 * report.body_coverage,
+            near * 1e3
+        )));
+    }
+    Ok((state, report))
+}

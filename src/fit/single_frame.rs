@@ -1,0 +1,201 @@
+//! The public entry: one scan in, one body out (section 4.1). Initialise automatically (or start
+//! from a given state, e.g. the previous frame), fit the model alone with section 4.1's terms,
+//! compute the skin weights g on that body (Fig. 3), then minimise the full single-frame
+//! objective over T_Est, beta, theta and translation, first on a subsample, then on every point.
+
+use super::energy::Energies;
+use super::error::FitError;
+use super::init::{initialise, InitOptions, InitReport};
+use super::objective::{Objective, RobustScales, Weights};
+use super::progress::{FitStage, Progress};
+use super::scan::FitScan;
+use super::skin_weight::{set_skin_weights_from_alignment, SkinWeightOptions};
+use super::solver::{minimize, Problem, SolverOptions, StageReport, Workspace};
+use super::variables::{FitState, FreeVariables};
+use crate::geometry::TriMesh;
+use crate::model::{BodyModel, PosedBody};
+
+/// Settings of [`fit_single_frame`]; the defaults are the paper's BUFF weights.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SingleFrameOptions {
+    /// Section 4.1's lambdas.
+    pub weights: Weights,
+    /// Robust scales (metres).
+    pub scales: RobustScales,
+    /// g's logistic (Fig. 3).
+    pub skin_weight: SkinWeightOptions,
+    /// The automatic initialisation.
+    pub init: InitOptions,
+    /// Scan points of the model-only stage.
+    pub model_only_points: usize,
+    /// Its solver limits.
+    pub model_only_solver: SolverOptions,
+    /// Scan points of the free-form stage's first part (0: none, go straight to every point).
+    pub free_form_subsample: usize,
+    /// Solver limits of that first part.
+    pub free_form_subsample_solver: SolverOptions,
+    /// Solver limits of the free-form stage on every point.
+    pub free_form_solver: SolverOptions,
+}
+
+impl Default for SingleFrameOptions {
+    fn default() -> Self {
+        Self {
+            weights: Weights::default(),
+            scales: RobustScales::default(),
+            skin_weight: SkinWeightOptions::default(),
+            init: InitOptions::default(),
+            model_only_points: 20_000,
+            model_only_solver: SolverOptions {
+                max_iterations: 20,
+                ..SolverOptions::default()
+            },
+            free_form_subsample: 30_000,
+            free_form_subsample_solver: SolverOptions {
+                max_iterations: 6,
+                relative_tolerance: 1e-3,
+                ..SolverOptions::default()
+            },
+            free_form_solver: SolverOptions {
+                max_iterations: 8,
+                relative_tolerance: 5e-4,
+                ..SolverOptions::default()
+            },
+        }
+    }
+}
+
+/// The result of a single-frame fit.
+#[derive(Clone, Debug)]
+pub struct SingleFrameFit {
+    /// The estimate: T_Est (free-form template, rest pose), beta, theta, translation.
+    pub state: FitState,
+    /// The posed detailed body M(T_Est, theta) (model topology, internal frame).
+    pub posed: Vec<glam::DVec3>,
+    /// The model-only body (beta, theta, translation) that the free-form stage started from.
+    pub model_only: FitState,
+    /// Final energies per term (every scan point).
+    pub energies: Energies,
+    /// Fraction of cloth points inside the final body (E_outside's support).
+    pub inside_fraction: f64,
+    /// What the initialisation found (`None` when started from a given state).
+    pub init: Option<InitReport>,
+    /// Every stage run, in order.
+    pub stages: Vec<StageReport>,
+}
+
+/// Fits one scan (internal frame: metres, +Y up) from scratch with the automatic initialisation.
+pub fn fit_single_frame(
+    model: &BodyModel,
+    scan: &FitScan,
+    options: &SingleFrameOptions,
+    progress: &mut dyn Progress,
+) -> Result<SingleFrameFit, FitError> {
+    let mut ws = Workspace::new();
+    let (state, report) = initialise(model, scan, &options.init, &mut ws, progress)?;
+    let stages = report.stages.clone();
+    let mut fit = fit_from_state(model, scan, state, options, &mut ws, progress)?;
+    fit.init = Some(report);
+    fit.stages.splice(0..0, stages);
+    Ok(fit)
+}
+
+/// Fits one scan starting from `state` (model-only or free-form; e.g. the previous frame's),
+/// reusing `ws` (its symbolic factorisations carry over between frames).
+pub fn fit_from_state(
+    model: &BodyModel,
+    scan: &FitScan,
+    state: FitState,
+    options: &SingleFrameOptions,
+    ws: &mut Workspace,
+    progress: &mut dyn Progress,
+) -> Result<SingleFrameFit, FitError> {
+    state.check(model)?;
+    let objective = Objective {
+        weights: options.weights,
+        scales: options.scales,
+        ..Objective::default()
+    };
+    let mut stages = Vec::new();
+    let mut scan = scan.clone();
+    let weights_from = |scan: &mut FitScan, state: &FitState| -> Result<(), FitError> {
+        let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose);
+        let mesh = TriMesh::new(posed.vertices, model.data().triangles.clone())?;
+        set_skin_weights_from_alignment(scan, &mesh, &options.skin_weight)
+    };
+
+    // Model-only stage with section 4.1's terms.
+    let mut model_state = FitState {
+        template: None,
+        ..state.clone()
+    };
+    weights_from(&mut scan, &model_state)?;
+    let sub = scan.subsample(options.model_only_points);
+    let problem = Problem {
+        model,
+        scan: &sub,
+        objective,
+        free: FreeVariables::model_only(model),
+        stage: FitStage::ModelOnly,
+    };
+    stages.push(minimize(
+        &problem,
+        &mut model_state,
+        &options.model_only_solver,
+        ws,
+        progress,
+    )?);
+
+    // Free-form stage: g from the model-only body, T_Est from M(beta, 0) (or the given T_Est).
+    weights_from(&mut scan, &model_state)?;
+    let mut full = match &state.template {
+        Some(t) => FitState {
+            template: Some(t.clone()),
+            ..model_state.clone()
+        },
+        None => model_state.with_free_form(model),
+    };
+    let free = FreeVariables::full(model);
+    if options.free_form_subsample > 0 && options.free_form_subsample < scan.len() {
+        let sub = scan.subsample(options.free_form_subsample);
+        let problem = Problem {
+            model,
+            scan: &sub,
+            objective,
+            free,
+            stage: FitStage::FreeForm,
+        };
+        stages.push(minimize(
+            &problem,
+            &mut full,
+            &options.free_form_subsample_solver,
+            ws,
+            progress,
+        )?);
+    }
+    let problem = Problem {
+        model,
+        scan: &scan,
+        objective,
+        free,
+        stage: FitStage::FreeForm,
+    };
+    let last = minimize(&problem, &mut full, &options.free_form_solver, ws, progress)?;
+    let energies = last.energies;
+    stages.push(last);
+    let cloth = scan.len() - scan.skin_count();
+    let inside_fraction = if cloth > 0 {
+        ws.data.inside_count as f64 / cloth as f64
+    } else {
+        0.0
+    };
+    Ok(SingleFrameFit {
+        posed: ws.data.posed.vertices.clone(),
+        state: full,
+        model_only: model_state,
+        energies,
+        inside_fraction,
+        init: None,
+        stages,
+    })
+}

@@ -1,0 +1,221 @@
+//! The single-frame objective's analytic gradient (Gauss-Newton right-hand side) against central
+//! finite differences of the energy, term by term, for every kind of unknown and for scan points
+//! whose closest feature is a face, an edge or a vertex.
+
+use bodyfuse::fit::synthetic_scan::sample_surface;
+use bodyfuse::fit::*;
+use bodyfuse::geometry::{Feature, SurfaceIndex, TriMesh};
+use bodyfuse::model::default_model::default_model;
+use bodyfuse::model::presets::preset_pose;
+use bodyfuse::model::{BodyModel, PosedBody};
+use glam::DVec3;
+
+fn subject(model: &BodyModel) -> FitState {
+    let mut state = FitState::rest(model);
+    state.beta[0] = 0.5;
+    state.beta[2] = -0.4;
+    state.pose = preset_pose(model, "walk").unwrap();
+    state.pose.rotations[0] = DVec3::new(0.1, 0.5, -0.05);
+    state.pose.translation = DVec3::new(0.05, 0.0, -0.1);
+    state
+}
+
+/// Scan points near the body: off faces, and beyond convex edges and corners.
+fn scan_near(model: &BodyModel, state: &FitState, n: usize, cloth: bool) -> FitScan {
+    let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose);
+    let mut pts = sample_surface(&posed.vertices, &model.data().triangles, n, 0.006, 3);
+    // Points straight out of vertices (closest feature: a vertex or an edge).
+    let mesh = TriMesh::new(posed.vertices.clone(), model.data().triangles.clone()).unwrap();
+    let index = SurfaceIndex::new(mesh).unwrap();
+    for i in (0..model.n_vertices()).step_by(model.n_vertices() / 40) {
+        let cp = index.closest_point(posed.vertices[i]).unwrap();
+        let normal = index.normal_at(&cp);
+        pts.push(posed.vertices[i] + normal * 0.004);
+    }
+    let labels: Vec<PointLabel> = (0..pts.len())
+        .map(|i| {
+            if cloth && i % 2 == 0 {
+                PointLabel::Cloth
+            } else {
+                PointLabel::Skin
+            }
+        })
+        .collect();
+    FitScan::new(&pts, Some(&labels)).unwrap()
+}
+
+fn check(
+    model: &BodyModel,
+    scan: &FitScan,
+    objective: Objective,
+    free: FreeVariables,
+    state: &FitState,
+    template_probe: &[usize],
+) {
+    let problem = Problem {
+        model,
+        scan,
+        objective,
+        free,
+        stage: FitStage::FreeForm,
+    };
+    let mut ws = Workspace::new();
+    let eq = ws.linearize_at(&problem, state).unwrap();
+    let layout = eq.layout.clone();
+    let grad: Vec<f64> = eq.gradient.iter().map(|g| 2.0 * g).collect();
+    let mut probes: Vec<usize> = template_probe
+        .iter()
+        .flat_map(|&v| (0..3).map(move |a| 3 * v + a))
+        .filter(|&u| u < layout.n_template)
+        .collect();
+    probes.extend(layout.n_template..layout.len());
+    let h = 1e-6;
+    let mut worst = 0.0f64;
+    let scale = grad.iter().fold(0.0f64, |m, g| m.max(g.abs()));
+    for &u in &probes {
+        let mut delta = vec![0.0; layout.len()];
+        delta[u] = h;
+        let mut plus = state.clone();
+        layout.apply(&mut plus, &delta, 1.0);
+        let mut minus = state.clone();
+        layout.apply(&mut minus, &delta, -1.0);
+        let ep = ws.evaluate(&problem, &plus).unwrap().total();
+        let em = ws.evaluate(&problem, &minus).unwrap().total();
+        let e0 = ws.evaluate(&problem, state).unwrap().total();
+        let fd = (ep - em) / (2.0 * h);
+        // Where a scan point sits on the medial axis, dist has a kink: the one-sided differences
+        // disagree by the kink and any value between them is a valid (sub)gradient.
+        let kink = ((ep - e0) / h - (e0 - em) / h).abs();
+        let err =
+            ((fd - grad[u]).abs() - kink).max(0.0) / (1e-3 * scale + grad[u].abs().max(fd.abs()));
+        worst = worst.max(err);
+        assert!(
+            err < 2e-3,
+            "unknown {u}: analytic {} vs finite difference {fd}",
+            grad[u]
+        );
+    }
+    assert!(worst.is_finite());
+}
+
+fn weights_only(w: impl Fn(&mut Weights)) -> Objective<'static> {
+    let mut weights = Weights {
+        skin: 0.0,
+        outside: 0.0,
+        fit: 0.0,
+        coupling: 0.0,
+        prior: 0.0,
+        shape_prior: 0.0,
+        model_to_scan: 0.0,
+    };
+    w(&mut weights);
+    Objective {
+        weights,
+        ..Objective::default()
+    }
+}
+
+#[test]
+fn scan_points_reach_faces_edges_and_vertices() {
+    let model = default_model();
+    let state = subject(model);
+    let scan = scan_near(model, &state, 300, false);
+    let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose);
+    let index =
+        SurfaceIndex::new(TriMesh::new(posed.vertices, model.data().triangles.clone()).unwrap())
+            .unwrap();
+    let (mut f, mut e, mut v) = (0, 0, 0);
+    for p in scan.points() {
+        match index.closest_point(*p).unwrap().feature {
+            Feature::Face(_) => f += 1,
+            Feature::Edge(..) => e += 1,
+            Feature::Vertex(_) => v += 1,
+        }
+    }
+    assert!(f > 0 && e > 0 && v > 0, "faces {f} edges {e} vertices {v}");
+}
+
+#[test]
+fn skin_term_gradient_model_only() {
+    let model = default_model();
+    let state = subject(model);
+    let scan = scan_near(model, &state, 300, false);
+    check(
+        model,
+        &scan,
+        weights_only(|w| w.skin = 100.0),
+        FreeVariables::model_only(model),
+        &state,
+        &[],
+    );
+}
+
+#[test]
+fn skin_outside_fit_gradients_free_form() {
+    let model = default_model();
+    let mut state = subject(model).with_free_form(model);
+    // Some detail off the shape space, so coupling is active.
+    for (i, t) in state.template.as_mut().unwrap().iter_mut().enumerate() {
+        t.x += 0.003 * ((i as f64) * 0.37).sin();
+    }
+    let scan = scan_near(model, &state, 300, true);
+    let probe: Vec<usize> = (0..model.n_vertices()).step_by(997).collect();
+    for objective in [
+        weights_only(|w| w.skin = 100.0),
+        weights_only(|w| w.outside = 100.0),
+        weights_only(|w| w.fit = 3.0),
+        weights_only(|w| w.coupling = 1.0),
+        weights_only(|w| {
+            w.prior = 1.0;
+            w.shape_prior = 0.5
+        }),
+        Objective {
+            weights: Weights {
+                model_to_scan: 10.0,
+                ..Weights::default()
+            },
+            ..Objective::default()
+        },
+    ] {
+        check(
+            model,
+            &scan,
+            objective,
+            FreeVariables::full(model),
+            &state,
+            &probe,
+        );
+    }
+}
+
+#[test]
+fn coupling_to_a_fixed_template_and_tracking_mask() {
+    let model = default_model();
+    let state = subject(model).with_free_form(model);
+    let mut target = state.template.clone().unwrap();
+    for (i, t) in target.iter_mut().enumerate() {
+        t.y += 0.002 * ((i as f64) * 0.11).cos();
+    }
+    let scan = scan_near(model, &state, 200, true);
+    let objective = Objective {
+        coupling: CouplingTarget::Fixed(&target),
+        ..Objective::default()
+    };
+    let probe: Vec<usize> = (0..model.n_vertices()).step_by(1511).collect();
+    check(
+        model,
+        &scan,
+        objective,
+        FreeVariables::tracking(model),
+        &state,
+        &probe,
+    );
+    check(
+        model,
+        &scan,
+        Objective::default(),
+        FreeVariables::fusion(),
+        &state,
+        &probe,
+    );
+}
