@@ -219,3 +219,70 @@ fn coupling_to_a_fixed_template_and_tracking_mask() {
         &probe,
     );
 }
+
+/// The assembled Gauss-Newton matrix equals `sum omega J^T J` built point by point from the
+/// model's point Jacobians (`BodyJacobian::add_point`, `template_block`).
+#[test]
+fn normal_matrix_matches_point_by_point_assembly() {
+    use bodyfuse::model::BodyJacobian;
+    let model = default_model();
+    let state = subject(model).with_free_form(model);
+    let scan = scan_near(model, &state, 150, false);
+    let objective = weights_only(|w| w.skin = 100.0);
+    let free = FreeVariables::full(model);
+    let problem = Problem {
+        model,
+        scan: &scan,
+        objective,
+        free,
+        stage: FitStage::FreeForm,
+    };
+    let mut ws = Workspace::new();
+    let eq = ws.linearize_at(&problem, &state).unwrap().clone();
+    let layout = eq.layout.clone();
+    let n = layout.len();
+    let x: Vec<f64> = (0..n).map(|i| ((i as f64) * 0.731).sin()).collect();
+    let mut hx = vec![0.0; n];
+    eq.multiply(&x, &mut hx);
+
+    let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose);
+    let jac = BodyJacobian::new(model, &posed);
+    let index = ws.data.surface().unwrap();
+    let scale = model.n_vertices() as f64 / scan.len() as f64;
+    let sigma = objective.scales.skin;
+    let mut reference = vec![0.0; n];
+    let p = layout.params.len();
+    let mut cols = vec![DVec3::ZERO; p];
+    for s in scan.points() {
+        let cp = index.closest_point(*s).unwrap();
+        let d = cp.distance();
+        let nrm = (*s - cp.point) / d;
+        let omega = 100.0 * scale * (sigma * sigma / (sigma * sigma + d * d)).powi(2);
+        let tri = model.data().triangles[cp.triangle as usize];
+        let mut row = vec![0.0; n];
+        for c in 0..3 {
+            let m = jac.template_block(tri[c] as usize);
+            let r = -(m.transpose() * nrm) * cp.barycentric[c];
+            for a in 0..3 {
+                row[3 * tri[c] as usize + a] += r[a];
+            }
+        }
+        cols.fill(DVec3::ZERO);
+        jac.add_point(tri, cp.barycentric, &mut cols);
+        for (u, &col) in layout.global_column.iter().enumerate() {
+            row[layout.n_template + u] = -nrm.dot(cols[col]);
+        }
+        let rx: f64 = row.iter().zip(&x).map(|(a, b)| a * b).sum();
+        for k in 0..n {
+            reference[k] += omega * row[k] * rx;
+        }
+    }
+    let norm = reference.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let diff = reference
+        .iter()
+        .zip(&hx)
+        .map(|(a, b)| (a - b) * (a - b))
+        .sum::<f64>()
+        .sqrt();
+    assert!(diff < 1e-9 * norm, "|H x - J^T W J x| = {diff} of {norm}");
+}

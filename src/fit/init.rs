@@ -33,7 +33,10 @@ pub struct InitOptions {
     pub hypothesis_iterations: usize,
     /// Scan points for the coarse-pose fit.
     pub coarse_points: usize,
-    /// Iterations of the coarse-pose fit.
+    /// Iterations of the coarse-pose fit with the two-way term (limbs into place).
+    pub two_way_iterations: usize,
+    /// Most iterations of the coarse-pose fit's second part, scan-to-model only (point-to-plane
+    /// converges much faster than the point-to-point model-to-scan term).
     pub coarse_iterations: usize,
     /// Weights of the two-way objective (skin = scan-to-model, model_to_scan, prior).
     pub weights: Weights,
@@ -57,6 +60,7 @@ impl Default for InitOptions {
             hypothesis_points: 1500,
             hypothesis_iterations: 6,
             coarse_points: 5000,
+            two_way_iterations: 6,
             coarse_iterations: 30,
             weights: Weights {
                 skin: 100.0,
@@ -65,7 +69,7 @@ impl Default for InitOptions {
                 coupling: 0.0,
                 prior: 1.0,
                 shape_prior: 0.1,
-                model_to_scan: 100.0,
+                model_to_scan: 0.0,
             },
             scales: RobustScales {
                 skin: 0.05,
@@ -162,6 +166,39 @@ fn placed_state(model: &BodyModel, beta: &[f64], yaw: f64, floor: f64, centre: D
     state
 }
 
+/// An arm stance tried by the initialisation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum ArmStance {
+    /// Straight out sideways (the T-pose's arm).
+    Horizontal,
+    /// Raised 75 degrees above horizontal, in the frontal plane.
+    Raised,
+}
+
+/// `state` with one arm's shoulder and elbow set to `stance` (the rest of the pose kept).
+fn with_arm(
+    model: &BodyModel,
+    state: &FitState,
+    side: &str,
+    stance: ArmStance,
+) -> Option<FitState> {
+    use crate::model::rotation::{axis_angle, rodrigues};
+    let sk = model.skeleton();
+    let shoulder = sk.index_of(&format!("{side}_shoulder"))?;
+    let elbow = sk.index_of(&format!("{side}_elbow"))?;
+    let t = crate::model::presets::preset_pose(model, "t-pose")?;
+    let mut out = state.clone();
+    let mut w = t.rotations[shoulder];
+    if stance == ArmStance::Raised {
+        // The left arm points along +X: raising it turns it about +Z; the right one about -Z.
+        let sign = if side == "left" { 1.0 } else { -1.0 };
+        w = axis_angle(rodrigues(DVec3::Z * (sign * 75f64.to_radians())) * rodrigues(w));
+    }
+    out.pose.rotations[shoulder] = w;
+    out.pose.rotations[elbow] = t.rotations[elbow];
+    Some(out)
+}
+
 /// Finds a first body for `scan` (internal frame) by itself: shape from the height, facing by
 /// hypotheses, coarse pose by a two-way model-only fit. Fails with a reason when the scan is
 /// unusable or nothing explains it.
@@ -235,7 +272,34 @@ pub fn initialise(
             best = Some((e, state));
         }
     }
-    let (_, mut state) = best.expect("at least one hypothesis");
+    let (mut best_energy, mut state) = best.expect("at least one hypothesis");
+    // Arm hypotheses: a raised or horizontal arm far from the rest pose's is out of the robust
+    // terms' reach, so each arm also tries the T and the raised stance.
+    let solver = SolverOptions {
+        max_iterations: options.hypothesis_iterations,
+        ..SolverOptions::default()
+    };
+    for side in ["left", "right"] {
+        for stance in [ArmStance::Horizontal, ArmStance::Raised] {
+            let Some(mut trial) = with_arm(model, &state, side, stance) else {
+                continue;
+            };
+            let problem = Problem {
+                model,
+                scan: &small,
+                objective,
+                free,
+                stage: FitStage::Orientation,
+            };
+            let stage = minimize(&problem, &mut trial, &solver, ws, progress)?;
+            let e = stage.energies.total();
+            report.stages.push(stage);
+            if e < best_energy {
+                best_energy = e;
+                state = trial;
+            }
+        }
+    }
     let note = format!(
         "facing: yaw {:.0} degrees chosen among {} hypotheses",
         report.yaw.to_degrees(),
@@ -252,6 +316,19 @@ pub fn initialise(
         objective,
         free,
         stage: FitStage::CoarsePose,
+    };
+    let solver = SolverOptions {
+        max_iterations: options.two_way_iterations,
+        ..SolverOptions::default()
+    };
+    report
+        .stages
+        .push(minimize(&problem, &mut state, &solver, ws, progress)?);
+    let mut one_way = objective;
+    one_way.weights.model_to_scan = 0.0;
+    let problem = Problem {
+        objective: one_way,
+        ..problem
     };
     let solver = SolverOptions {
         max_iterations: options.coarse_iterations,

@@ -188,9 +188,13 @@ impl NormalEquations {
         self.dense.copy_from_slice(prior_hessian);
         self.dense_gradient.copy_from_slice(prior_gradient);
         let jac = BodyJacobian::new(model, posed);
+        // A vertex no data row touches has a zero diagonal block (every point on a triangle adds
+        // to its corners' diagonal blocks) and zero edge blocks: skip its global rows.
+        let touched =
+            |i: usize| system.diagonal[i] != [0.0; 6] || system.gradient[i] != DVec3::ZERO;
         if any_global {
             self.jacobians.resize(n * p, DVec3::ZERO);
-            for i in 0..n {
+            for i in (0..n).filter(|&i| touched(i)) {
                 jac.write_vertex(i, &mut self.jacobians[i * p..(i + 1) * p]);
             }
         }
@@ -200,8 +204,8 @@ impl NormalEquations {
             let s_ii = sym3_to_mat(&system.diagonal[i]);
             let h_i = system.gradient[i];
             let nbr = self.nbr_offsets[i]..self.nbr_offsets[i + 1];
-            if any_global {
-                // E_i = sum_j S_ij D_j over the non-zero columns.
+            if any_global && touched(i) {
+                // E_i = sum_j S_ij D_j over the non-zero columns (untouched j have S_ij = 0).
                 let scratch = &mut self.scratch;
                 scratch.fill(DVec3::ZERO);
                 let mut add_vertex = |s: &DMat3, j: usize, jacs: &[DVec3]| {
@@ -220,8 +224,10 @@ impl NormalEquations {
                 };
                 add_vertex(&s_ii, i, &self.jacobians);
                 for &(j, e) in &self.nbrs[nbr.clone()] {
-                    let s = sym3_to_mat(&system.edges[e as usize]);
-                    add_vertex(&s, j as usize, &self.jacobians);
+                    let block = &system.edges[e as usize];
+                    if *block != [0.0; 6] {
+                        add_vertex(&sym3_to_mat(block), j as usize, &self.jacobians);
+                    }
                 }
                 // Dense block (lower) += D_i^T E_i, gradient += D_i^T h_i.
                 let d = &self.jacobians[i * p..(i + 1) * p];
@@ -261,6 +267,9 @@ impl NormalEquations {
             }
             if nt == 0 {
                 continue;
+            }
+            if any_global && !touched(i) {
+                self.scratch.fill(DVec3::ZERO);
             }
             // Template blocks.
             let mut h_diag = m_i.transpose() * s_ii * m_i;
