@@ -248,7 +248,9 @@ fn normal_matrix_matches_point_by_point_assembly() {
     let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose);
     let jac = BodyJacobian::new(model, &posed);
     let index = ws.data.surface().unwrap();
-    let scale = model.n_vertices() as f64 / scan.len() as f64;
+    let scale = objective
+        .normalisation
+        .scale(scan.len(), model.n_vertices());
     let sigma = objective.scales.skin;
     let mut reference = vec![0.0; n];
     let p = layout.params.len();

@@ -6,7 +6,7 @@ use super::energy::Energies;
 use super::error::FitError;
 use super::fit_term::fit_term;
 use super::model_to_scan_term::model_to_scan_term;
-use super::objective::{DataNormalisation, Objective};
+use super::objective::Objective;
 use super::outside_term::outside_term;
 use super::scan::{FitScan, PointLabel};
 use super::skin_term::skin_term;
@@ -101,10 +101,7 @@ impl DataPass {
 
         let w = &objective.weights;
         let sc = &objective.scales;
-        let scale = match objective.normalisation {
-            DataNormalisation::ModelVertices => model.n_vertices() as f64 / n as f64,
-            DataNormalisation::Sum => 1.0,
-        };
+        let scale = objective.normalisation.scale(n, model.n_vertices());
         let fit = fit_term(w, sc, scale);
         let mut e = Energies::default();
         self.omega.clear();
@@ -159,12 +156,9 @@ impl DataPass {
         self.m2s_nearest.clear();
         self.m2s_nearest.resize(queries.len(), None);
         index.nearest_vertices(&queries, &mut self.m2s_nearest);
-        let scale = match objective.normalisation {
-            DataNormalisation::ModelVertices => {
-                model.n_vertices() as f64 / self.m2s_vertices.len().max(1) as f64
-            }
-            DataNormalisation::Sum => 1.0,
-        };
+        let scale = objective
+            .normalisation
+            .scale(self.m2s_vertices.len(), model.n_vertices());
         let term = model_to_scan_term(&objective.weights, &objective.scales, scale);
         self.m2s_omega.clear();
         let mut energy = 0.0;

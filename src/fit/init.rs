@@ -10,7 +10,7 @@
 //! plausible. A result that does not explain the scan is an error naming the reason.
 
 use super::error::FitError;
-use super::objective::{Objective, RobustScales, Weights};
+use super::objective::{DataNormalisation, Objective, RobustScales, Weights};
 use super::progress::{FitEvent, FitStage, Progress};
 use super::scan::FitScan;
 use super::solver::{minimize, Problem, SolverOptions, StageReport, Workspace};
@@ -233,6 +233,7 @@ pub fn initialise(
     let objective = Objective {
         weights: options.weights,
         scales: options.scales,
+        normalisation: DataNormalisation::ModelVertices,
         ..Objective::default()
     };
     let free = FreeVariables::model_only(model);

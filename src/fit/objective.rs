@@ -73,14 +73,37 @@ pub enum CouplingTarget<'a> {
 }
 
 /// How the data terms are scaled against the coupling and prior (the paper does not say).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum DataNormalisation {
-    /// Sums over scan points multiplied by `N_model_vertices / N_scan_points`: the data terms
-    /// weigh as if the scan had one point per model vertex, whatever its density or subsample.
-    #[default]
+    /// Sums over scan points multiplied by `reference / N_scan_points`: the data terms weigh as
+    /// a scan of `reference` points would in plain sums, whatever the scan's density or
+    /// subsample. The default, 1000, was chosen by measurement (`docs/fitting.md`).
+    ReferencePoints(f64),
+    /// Sums multiplied by `N_model_vertices / N_scan_points` (one point per model vertex).
     ModelVertices,
     /// Plain sums over scan points (the weights then depend on the scan's density).
     Sum,
+}
+
+impl Default for DataNormalisation {
+    fn default() -> Self {
+        DataNormalisation::ReferencePoints(DEFAULT_REFERENCE_POINTS)
+    }
+}
+
+/// The default [`DataNormalisation::ReferencePoints`].
+pub const DEFAULT_REFERENCE_POINTS: f64 = 1000.0;
+
+impl DataNormalisation {
+    /// The factor multiplying sums over `count` data residuals of a model with `vertices`.
+    pub fn scale(&self, count: usize, vertices: usize) -> f64 {
+        let count = count.max(1) as f64;
+        match *self {
+            DataNormalisation::ReferencePoints(r) => r / count,
+            DataNormalisation::ModelVertices => vertices as f64 / count,
+            DataNormalisation::Sum => 1.0,
+        }
+    }
 }
 
 /// The objective of section 4.1 apart from the data: weights, scales, coupling, normalisation.
