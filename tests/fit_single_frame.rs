@@ -1,0 +1,229 @@
+//! Single-frame fits (section 4.1) from the automatic initialisation: minimal-clothing scans
+//! sampled on posed synthetic subjects (with personal detail off the shape space), clothed scans
+//! from `synth`, determinism and clear failures.
+
+use bodyfuse::fit::synthetic_scan::sample_surface;
+use bodyfuse::fit::*;
+use bodyfuse::geometry::{SurfaceIndex, TriMesh};
+use bodyfuse::model::default_model::default_model;
+use bodyfuse::model::{BodyModel, PosedBody};
+use bodyfuse::synth::scanner::ScannerConfig;
+use bodyfuse::synth::{Generator, SynthConfig, SynthFrame};
+use glam::{DMat3, DVec3};
+use std::ops::ControlFlow;
+
+fn frame(model: &BodyModel, outfit: &str, motion: &str, k: usize, points: usize) -> SynthFrame {
+    let config = SynthConfig {
+        outfit: outfit.into(),
+        motion: motion.into(),
+        frames: 8,
+        scanner: ScannerConfig {
+            points,
+            ..ScannerConfig::default()
+        },
+        ..SynthConfig::default()
+    };
+    Generator::new(model, config).unwrap().frame(k)
+}
+
+fn vertex_rms_mm(a: &[DVec3], b: &[DVec3]) -> f64 {
+    (a.iter()
+        .zip(b)
+        .map(|(x, y)| (*x - *y).length_squared())
+        .sum::<f64>()
+        / a.len() as f64)
+        .sqrt()
+        * 1e3
+}
+
+/// The paper's registration error (section 6.2): ground-truth vertices to the result surface.
+fn surface_rms_mm(model: &BodyModel, result: &[DVec3], gt: &[DVec3]) -> f64 {
+    let index =
+        SurfaceIndex::new(TriMesh::new(result.to_vec(), model.data().triangles.clone()).unwrap())
+            .unwrap();
+    let d2: f64 = gt
+        .iter()
+        .map(|p| index.closest_point(*p).unwrap().distance_squared)
+        .sum();
+    (d2 / gt.len() as f64).sqrt() * 1e3
+}
+
+fn posed(model: &BodyModel, s: &FitState) -> Vec<DVec3> {
+    PosedBody::new(model, s.template_ref(), &s.beta, &s.pose).vertices
+}
+
+#[test]
+fn minimal_clothing_from_automatic_initialisation_under_2mm() {
+    let model = default_model();
+    for (motion, k, yaw_deg) in [("hips", 3, 0.0), ("shoulders_mill", 2, 130.0)] {
+        let truth = frame(model, "minimal", motion, k, 1000);
+        let rot = DMat3::from_rotation_y(f64::to_radians(yaw_deg));
+        let gt: Vec<DVec3> = truth.body.iter().map(|&p| rot * p).collect();
+        let points = sample_surface(&gt, &model.data().triangles, 8000, 0.001, 11);
+        let scan = FitScan::all_skin(&points).unwrap();
+        let fit = fit_single_frame(
+            model,
+            &scan,
+            &SingleFrameOptions::default(),
+            &mut NoProgress,
+        )
+        .unwrap();
+        let full = vertex_rms_mm(&fit.posed, &gt);
+        let model_only = vertex_rms_mm(&posed(model, &fit.model_only), &gt);
+        eprintln!("{motion}: posed vertex RMS {full:.2} mm (model-only {model_only:.2} mm)");
+        assert!(full < 2.0, "{motion}: {full:.2} mm");
+        assert!(
+            full < model_only,
+            "{motion}: free-form {full:.2} vs model-only {model_only:.2}"
+        );
+        let init = fit.init.unwrap();
+        let yaw_error = (init.yaw.to_degrees() - yaw_deg).rem_euclid(360.0);
+        assert!(
+            yaw_error.min(360.0 - yaw_error) <= 45.0,
+            "{motion}: yaw {:.0}",
+            init.yaw.to_degrees()
+        );
+    }
+}
+
+#[test]
+fn clothed_body_stays_inside_the_cloth_and_beats_a_naive_fit() {
+    let model = default_model();
+    for (outfit, motion, k) in [("soccer", "hips", 3), ("shortlong", "tilt_twist_left", 4)] {
+        let truth = frame(model, outfit, motion, k, 20_000);
+        let labels: Vec<PointLabel> = truth
+            .scan
+            .labels
+            .iter()
+            .map(|&l| {
+                if l == 0 {
+                    PointLabel::Skin
+                } else {
+                    PointLabel::Cloth
+                }
+            })
+            .collect();
+        let scan = FitScan::new(&truth.scan.positions, Some(&labels)).unwrap();
+        let fit = fit_single_frame(
+            model,
+            &scan,
+            &SingleFrameOptions::default(),
+            &mut NoProgress,
+        )
+        .unwrap();
+        let full = surface_rms_mm(model, &fit.posed, &truth.body);
+        let model_only = surface_rms_mm(model, &posed(model, &fit.model_only), &truth.body);
+        // Naive baseline: the model fitted to every point as if it were skin.
+        let naive_scan = FitScan::all_skin(&truth.scan.positions).unwrap();
+        let mut ws = Workspace::new();
+        let (naive, _) = initialise(
+            model,
+            &naive_scan,
+            &InitOptions::default(),
+            &mut ws,
+            &mut NoProgress,
+        )
+        .unwrap();
+        let naive = surface_rms_mm(model, &posed(model, &naive), &truth.body);
+        eprintln!(
+            "{outfit}/{motion}: surface RMS {full:.2} mm (model-only {model_only:.2}, all-skin model {naive:.2}); cloth inside {:.2} %, E_outside {:.2e} of {:.2e}",
+            100.0 * fit.inside_fraction, fit.energies.outside, fit.energies.total()
+        );
+        assert!(
+            fit.inside_fraction < 0.08,
+            "{outfit}: {:.3} of the cloth inside",
+            fit.inside_fraction
+        );
+        assert!(fit.energies.outside < 0.05 * fit.energies.total());
+        assert!(
+            full < 0.8 * naive,
+            "{outfit}: {full:.2} mm vs all-skin {naive:.2} mm"
+        );
+    }
+}
+
+#[test]
+fn fits_are_deterministic() {
+    let model = default_model();
+    let truth = frame(model, "minimal", "atu_squat", 5, 1000);
+    let points = sample_surface(&truth.body, &model.data().triangles, 3000, 0.001, 5);
+    let scan = FitScan::all_skin(&points).unwrap();
+    let mut options = SingleFrameOptions::default();
+    options.free_form_solver.max_iterations = 3;
+    let a = fit_single_frame(model, &scan, &options, &mut NoProgress).unwrap();
+    let b = fit_single_frame(model, &scan, &options, &mut NoProgress).unwrap();
+    assert_eq!(a.posed, b.posed);
+    assert_eq!(a.state, b.state);
+}
+
+#[test]
+fn bad_scans_fail_with_a_reason() {
+    let model = default_model();
+    let options = SingleFrameOptions::default();
+    assert_eq!(
+        FitScan::new(&[DVec3::NAN; 10], None).unwrap_err(),
+        FitError::EmptyScan
+    );
+    let few = FitScan::all_skin(&[DVec3::ZERO; 50]).unwrap();
+    assert!(matches!(
+        fit_single_frame(model, &few, &options, &mut NoProgress),
+        Err(FitError::TooFewPoints { got: 50, .. })
+    ));
+    // A body in millimetres read as metres.
+    let truth = frame(model, "minimal", "hips", 0, 1000);
+    let mm: Vec<DVec3> = sample_surface(&truth.body, &model.data().triangles, 2000, 0.001, 1)
+        .iter()
+        .map(|p| *p * 1000.0)
+        .collect();
+    let err = fit_single_frame(
+        model,
+        &FitScan::all_skin(&mm).unwrap(),
+        &options,
+        &mut NoProgress,
+    )
+    .unwrap_err();
+    assert!(matches!(err, FitError::Implausible(_)), "{err}");
+    // A filled box of person height: nothing explains it.
+    let mut rng = bodyfuse::model::synthetic::SplitMix(3);
+    let cube: Vec<DVec3> = (0..4000)
+        .map(|_| {
+            DVec3::new(
+                rng.uniform(-0.8, 0.8),
+                rng.uniform(0.0, 1.7),
+                rng.uniform(-0.8, 0.8),
+            )
+        })
+        .collect();
+    let err = fit_single_frame(
+        model,
+        &FitScan::all_skin(&cube).unwrap(),
+        &options,
+        &mut NoProgress,
+    )
+    .unwrap_err();
+    assert!(matches!(err, FitError::InitialisationFailed(_)), "{err}");
+    // Cancel from the progress callback.
+    let scan = FitScan::all_skin(&sample_surface(
+        &truth.body,
+        &model.data().triangles,
+        2000,
+        0.001,
+        2,
+    ))
+    .unwrap();
+    let mut calls = 0;
+    let mut cancel = |e: &FitEvent| {
+        if matches!(e, FitEvent::Iteration(_)) {
+            calls += 1;
+        }
+        if calls >= 3 {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    };
+    assert_eq!(
+        fit_single_frame(model, &scan, &options, &mut cancel).unwrap_err(),
+        FitError::Cancelled
+    );
+}
