@@ -16,7 +16,10 @@ fn bench(c: &mut Criterion) {
         outfit: "minimal".into(),
         motion: "hips".into(),
         frames: 8,
-        scanner: ScannerConfig { points: 1000, ..ScannerConfig::default() },
+        scanner: ScannerConfig {
+            points: 1000,
+            ..ScannerConfig::default()
+        },
         ..SynthConfig::default()
     };
     let truth = Generator::new(model, config).unwrap().frame(3);
@@ -29,8 +32,19 @@ fn bench(c: &mut Criterion) {
     let watch = std::time::Instant::now();
     let fit = fit_single_frame(model, &scan, &options, &mut NoProgress).unwrap();
     let total = watch.elapsed().as_secs_f64();
-    let rms = (fit.posed.iter().zip(&body).map(|(a, b)| (*a - *b).length_squared()).sum::<f64>() / body.len() as f64).sqrt();
-    eprintln!("single-frame fit of {} points: {total:.2} s, posed vertex RMS {:.2} mm", scan.len(), rms * 1e3);
+    let rms = (fit
+        .posed
+        .iter()
+        .zip(&body)
+        .map(|(a, b)| (*a - *b).length_squared())
+        .sum::<f64>()
+        / body.len() as f64)
+        .sqrt();
+    eprintln!(
+        "single-frame fit of {} points: {total:.2} s, posed vertex RMS {:.2} mm",
+        scan.len(),
+        rms * 1e3
+    );
     for stage in &fit.stages {
         let n = stage.iterations.len().max(1) as f64;
         let t = &stage.timings;
