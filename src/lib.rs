@@ -7,6 +7,7 @@
 //! leaves that only exist in the browser build (`wasm32-unknown-unknown`) and that the core never imports.
 
 pub mod eval;
+pub mod fit;
 pub mod geometry;
 pub mod io;
 pub mod model;
