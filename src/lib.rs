@@ -13,6 +13,7 @@ pub mod io;
 pub mod model;
 pub mod output;
 pub mod preview;
+pub mod random;
 pub mod synth;
 
 #[cfg(all(target_arch = "wasm32", target_os = "unknown"))]

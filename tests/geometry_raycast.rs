@@ -2,8 +2,9 @@
 //! consistent with the first hit, degenerate inputs.
 
 use bodyfuse::geometry::raycast::RayIndex;
-use bodyfuse::geometry::shapes::{grid, icosphere, SplitMix64};
+use bodyfuse::geometry::shapes::{grid, icosphere};
 use bodyfuse::geometry::TriMesh;
+use bodyfuse::random::SplitMix;
 use glam::DVec3;
 
 /// Brute-force first hit: (t, triangle) over every triangle (Möller-Trumbore in f64).
@@ -71,17 +72,17 @@ fn a_ray_down_onto_a_plane_hits_at_its_height() {
 fn first_hits_match_brute_force_on_a_sphere() {
     let mesh = icosphere(3, 1.0);
     let index = RayIndex::new(&mesh);
-    let mut rng = SplitMix64::new(7);
+    let mut rng = SplitMix::new(7);
     for _ in 0..300 {
         let o = DVec3::new(
-            rng.range(-2.0, 2.0),
-            rng.range(-2.0, 2.0),
-            rng.range(-2.0, 2.0),
+            rng.uniform(-2.0, 2.0),
+            rng.uniform(-2.0, 2.0),
+            rng.uniform(-2.0, 2.0),
         ) * 1.5;
         let d = DVec3::new(
-            rng.range(-1.0, 1.0),
-            rng.range(-1.0, 1.0),
-            rng.range(-1.0, 1.0),
+            rng.uniform(-1.0, 1.0),
+            rng.uniform(-1.0, 1.0),
+            rng.uniform(-1.0, 1.0),
         );
         let ours = index.first_hit(o, d, 0.0, f64::INFINITY);
         let reference = brute(&mesh, o, d);

@@ -8,34 +8,7 @@ use super::skin_weights::SkinWeights;
 use super::{BodyModel, BodyModelData};
 use glam::DVec3;
 
-/// A deterministic pseudo-random sequence (SplitMix64), for reproducible synthetic data.
-#[derive(Clone, Debug)]
-pub struct SplitMix(pub u64);
-
-impl SplitMix {
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[lo, hi)`.
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
-    }
-
-    /// A vector with coordinates uniform in `[-r, r)`.
-    pub fn vec3(&mut self, r: f64) -> DVec3 {
-        DVec3::new(
-            self.uniform(-r, r),
-            self.uniform(-r, r),
-            self.uniform(-r, r),
-        )
-    }
-}
+pub use crate::random::SplitMix;
 
 /// A random model: `joints` joints in a branching tree, `vertices` vertices, `k` shape components,
 /// with pose correctives when `correctives` is set.

@@ -1,7 +1,8 @@
 //! Shared helpers: random meshes and points, and feature comparison.
 
-use bodyfuse::geometry::shapes::{icosphere, SplitMix64};
+use bodyfuse::geometry::shapes::icosphere;
 use bodyfuse::geometry::{ClosestPoint, Feature, TriMesh};
+use bodyfuse::random::SplitMix;
 use glam::DVec3;
 
 /// A value that is exactly representable in f32 (so f32 and f64 references see the same input).
@@ -12,11 +13,11 @@ pub fn f32_exact(p: DVec3) -> DVec3 {
 /// An icosphere with every vertex jittered radially and tangentially (non-convex, irregular).
 pub fn bumpy_sphere(subdivisions: u32, seed: u64) -> TriMesh {
     let sphere = icosphere(subdivisions, 1.0);
-    let mut rng = SplitMix64::new(seed);
+    let mut rng = SplitMix::new(seed);
     let positions: Vec<DVec3> = sphere
         .positions()
         .iter()
-        .map(|&p| f32_exact(p * rng.range(0.8, 1.2) + rng.direction() * 0.02))
+        .map(|&p| f32_exact(p * rng.uniform(0.8, 1.2) + rng.direction() * 0.02))
         .collect();
     TriMesh::new(positions, sphere.triangles().to_vec()).unwrap()
 }
@@ -24,17 +25,17 @@ pub fn bumpy_sphere(subdivisions: u32, seed: u64) -> TriMesh {
 /// A soup of random triangles in the unit cube, some of them degenerate (collinear corners,
 /// repeated corners, coincident triangles).
 pub fn random_soup(count: usize, seed: u64) -> TriMesh {
-    let mut rng = SplitMix64::new(seed);
+    let mut rng = SplitMix::new(seed);
     let mut positions = Vec::new();
     let mut triangles = Vec::new();
     for t in 0..count {
         let base = DVec3::new(rng.unit(), rng.unit(), rng.unit());
         let a = base;
-        let b = base + rng.direction() * rng.range(0.01, 0.2);
+        let b = base + rng.direction() * rng.uniform(0.01, 0.2);
         let c = match t % 7 {
-            0 => a + (b - a) * rng.range(-0.5, 1.5), // collinear
-            1 => a,                                  // repeated corner
-            _ => base + rng.direction() * rng.range(0.01, 0.2),
+            0 => a + (b - a) * rng.uniform(-0.5, 1.5), // collinear
+            1 => a,                                    // repeated corner
+            _ => base + rng.direction() * rng.uniform(0.01, 0.2),
         };
         let first = positions.len() as u32;
         positions.extend([a, b, c].map(f32_exact));
@@ -48,17 +49,17 @@ pub fn random_soup(count: usize, seed: u64) -> TriMesh {
 
 /// Query points: near and far random points, plus mesh vertices and edge points exactly.
 pub fn query_points(mesh: &TriMesh, count: usize, seed: u64) -> Vec<DVec3> {
-    let mut rng = SplitMix64::new(seed);
+    let mut rng = SplitMix::new(seed);
     let centre = mesh.positions().iter().sum::<DVec3>() / mesh.vertex_count() as f64;
     (0..count)
         .map(|i| {
             let t = mesh.triangles()[rng.next_u64() as usize % mesh.triangle_count()];
             let p = |k: usize| mesh.positions()[t[k] as usize];
             let q = match i % 6 {
-                0 => p(0),                                            // exactly on a vertex
-                1 => p(0) + (p(1) - p(0)) * 0.5,                      // on an edge
-                2 => centre + rng.direction() * rng.range(3.0, 30.0), // far away
-                _ => p(0) + rng.direction() * rng.range(0.0, 0.3),    // near
+                0 => p(0),                                              // exactly on a vertex
+                1 => p(0) + (p(1) - p(0)) * 0.5,                        // on an edge
+                2 => centre + rng.direction() * rng.uniform(3.0, 30.0), // far away
+                _ => p(0) + rng.direction() * rng.uniform(0.0, 0.3),    // near
             };
             f32_exact(q)
         })

@@ -1,8 +1,9 @@
 //! The inside indicator of Eq. 4 (pseudo-normals) on a sphere, a body-like union of capsules and
 //! an open mesh; compared with parry3d's pseudo-normal inside test too.
 
-use bodyfuse::geometry::shapes::{icosphere, CapsuleBody, SplitMix64};
+use bodyfuse::geometry::shapes::{icosphere, CapsuleBody};
 use bodyfuse::geometry::{Feature, SurfaceIndex, TriMesh};
+use bodyfuse::random::SplitMix;
 use glam::DVec3;
 use parry3d::query::PointQuery;
 use parry3d::shape::{TriMesh as ParryMesh, TriMeshFlags};
@@ -11,10 +12,10 @@ use parry3d::shape::{TriMesh as ParryMesh, TriMeshFlags};
 fn sign_on_a_sphere_with_every_feature_kind() {
     let mesh = icosphere(4, 1.0);
     let index = SurfaceIndex::new(mesh.clone()).unwrap();
-    let mut rng = SplitMix64::new(31);
+    let mut rng = SplitMix::new(31);
     let mut kinds = [0usize; 3];
     for _ in 0..20000 {
-        let r = rng.range(0.3, 1.7);
+        let r = rng.uniform(0.3, 1.7);
         if (r - 1.0).abs() < 2e-3 {
             continue; // within the tessellation's sag of the true sphere
         }
@@ -60,10 +61,10 @@ fn sign_on_a_body_like_mesh() {
         mesh.triangles().to_vec(),
         TriMeshFlags::ORIENTED | TriMeshFlags::HALF_EDGE_TOPOLOGY,
     );
-    let mut rng = SplitMix64::new(32);
+    let mut rng = SplitMix::new(32);
     let mut checked = 0;
     for (p, n) in body.sample_surface(20000, &mut rng) {
-        let q = p + n * rng.range(-0.03, 0.05);
+        let q = p + n * rng.uniform(-0.03, 0.05);
         let sdf = body.signed_distance(q);
         // Away from the tessellation's sag, and away from seams where parts overlap (there the
         // nearest mesh surface may be a part buried in another one).
@@ -87,9 +88,9 @@ fn sign_on_a_body_like_mesh() {
     assert!(checked > 5000, "{checked}");
     // Per part, each capsule mesh is closed and oriented, so parry's pseudo-normal test agrees.
     if let Ok(parry) = parry {
-        let mut rng = SplitMix64::new(33);
+        let mut rng = SplitMix::new(33);
         for (p, n) in body.sample_surface(2000, &mut rng) {
-            let q = p + n * rng.range(-0.03, 0.05);
+            let q = p + n * rng.uniform(-0.03, 0.05);
             let cp = index.closest_point(q).unwrap();
             if cp.distance() < 2e-3 {
                 continue;
@@ -119,10 +120,10 @@ fn open_mesh_is_handled_gracefully() {
         .collect();
     let mesh = TriMesh::new(sphere.positions().to_vec(), kept).unwrap();
     let index = SurfaceIndex::new(mesh).unwrap();
-    let mut rng = SplitMix64::new(34);
+    let mut rng = SplitMix::new(34);
     for _ in 0..5000 {
         let d = rng.direction();
-        let r = rng.range(0.5, 1.5);
+        let r = rng.uniform(0.5, 1.5);
         let q = d * r;
         let cp = index.closest_point(q).unwrap();
         // Whatever the point, the answer is finite and the sign is defined.
@@ -148,9 +149,9 @@ fn degenerate_and_folded_features_never_panic() {
     ];
     let triangles = vec![[0, 1, 2], [0, 2, 1], [1, 4, 3], [3, 3, 3]];
     let index = SurfaceIndex::new(TriMesh::new(positions, triangles).unwrap()).unwrap();
-    let mut rng = SplitMix64::new(35);
+    let mut rng = SplitMix::new(35);
     for _ in 0..2000 {
-        let q = rng.direction() * rng.range(0.0, 3.0);
+        let q = rng.direction() * rng.uniform(0.0, 3.0);
         let cp = index.closest_point(q).unwrap();
         let n = index.normal_at(&cp);
         assert!(n.is_finite());

@@ -1,11 +1,12 @@
 //! The BVH closest-point query equals brute force, with and without hints, before and after
 //! refits and rebuilds; bad inputs give errors, not panics.
 
-use bodyfuse::geometry::shapes::{grid, icosphere, SplitMix64};
+use bodyfuse::geometry::shapes::{grid, icosphere};
 use bodyfuse::geometry::{
     morton_order, BvhOptions, BvhUpdate, ClosestPoint, Feature, GeometryError, SurfaceIndex,
     TraversalStack, TriMesh,
 };
+use bodyfuse::random::SplitMix;
 use glam::DVec3;
 use proptest::prelude::*;
 
@@ -13,7 +14,7 @@ use crate::common::{assert_consistent, bumpy_sphere, query_points, random_soup};
 
 fn assert_matches_brute_force(index: &SurfaceIndex, queries: &[DVec3]) {
     let mut stack = TraversalStack::default();
-    let mut rng = SplitMix64::new(3);
+    let mut rng = SplitMix::new(3);
     for &q in queries {
         let expected = index.closest_point_brute_force(q).unwrap();
         assert_eq!(index.closest_point(q), Some(expected), "query {q}");
@@ -78,7 +79,7 @@ fn refit_and_rebuild_keep_answers_exact() {
     assert_eq!(before, after);
 
     // Small motion refits; large motion eventually triggers a rebuild; both stay exact.
-    let mut rng = SplitMix64::new(9);
+    let mut rng = SplitMix::new(9);
     let mut saw_rebuild = false;
     for step in 0..6 {
         let scale = if step < 3 { 0.01 } else { 0.5 };
@@ -259,7 +260,7 @@ proptest! {
     #[test]
     fn refitted_answer_equals_brute_force(mesh in mesh_strategy(), seed in any::<u64>(), scale in 0.0..0.3f64) {
         let queries = query_points(&mesh, 40, seed);
-        let mut rng = SplitMix64::new(seed);
+        let mut rng = SplitMix::new(seed);
         let moved: Vec<DVec3> = mesh.positions().iter().map(|&p| p + rng.direction() * scale).collect();
         let mut index = SurfaceIndex::new(mesh).unwrap();
         index.set_positions(&moved).unwrap();

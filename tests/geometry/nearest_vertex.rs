@@ -1,7 +1,8 @@
 //! Nearest vertex: equals brute force, before and after refits.
 
-use bodyfuse::geometry::shapes::{CapsuleBody, SplitMix64};
+use bodyfuse::geometry::shapes::CapsuleBody;
 use bodyfuse::geometry::{NearestVertex, VertexIndex};
+use bodyfuse::random::SplitMix;
 use glam::DVec3;
 use proptest::prelude::*;
 
@@ -32,7 +33,7 @@ fn nearest_vertex_on_a_body_like_mesh() {
         assert_eq!(*r, brute_force(mesh.positions(), *q));
         assert_eq!(index.nearest_vertex(*q), *r);
     }
-    let mut rng = SplitMix64::new(42);
+    let mut rng = SplitMix::new(42);
     let moved: Vec<DVec3> = mesh
         .positions()
         .iter()
@@ -60,11 +61,11 @@ proptest! {
 
     #[test]
     fn equals_brute_force(seed in any::<u64>(), n in 1usize..400) {
-        let mut rng = SplitMix64::new(seed);
+        let mut rng = SplitMix::new(seed);
         let points: Vec<DVec3> = (0..n).map(|_| DVec3::new(rng.unit(), rng.unit(), rng.unit()).round() * 0.5 + rng.direction() * 0.1).collect();
         let index = VertexIndex::new(&points).unwrap();
         for _ in 0..50 {
-            let q = rng.direction() * rng.range(0.0, 2.0);
+            let q = rng.direction() * rng.uniform(0.0, 2.0);
             prop_assert_eq!(index.nearest_vertex(q), brute_force(&points, q));
         }
     }

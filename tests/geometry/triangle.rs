@@ -1,7 +1,7 @@
 //! The single-triangle closest point: features, barycentrics, degenerate triangles.
 
-use bodyfuse::geometry::shapes::SplitMix64;
 use bodyfuse::geometry::{closest_point_triangle, TriangleFeature};
+use bodyfuse::random::SplitMix;
 use glam::DVec3;
 use proptest::prelude::*;
 
@@ -71,7 +71,7 @@ fn features_of_a_right_triangle() {
 
 #[test]
 fn degenerate_triangles_give_finite_answers() {
-    let mut rng = SplitMix64::new(7);
+    let mut rng = SplitMix::new(7);
     let degenerate = [
         (A, A, A),
         (A, B, B),
@@ -87,7 +87,7 @@ fn degenerate_triangles_give_finite_answers() {
     ];
     for (a, b, c) in degenerate {
         for _ in 0..200 {
-            let p = rng.direction() * rng.range(0.0, 3.0);
+            let p = rng.direction() * rng.uniform(0.0, 3.0);
             let r = closest_point_triangle(p, a, b, c);
             assert!(
                 r.point.is_finite() && r.barycentric.is_finite(),

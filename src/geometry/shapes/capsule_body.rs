@@ -5,8 +5,8 @@
 
 use glam::DVec3;
 
-use super::rng::SplitMix64;
 use crate::geometry::mesh::TriMesh;
+use crate::random::SplitMix;
 
 /// A capsule: the points within `radius` of the segment `a`-`b`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -204,7 +204,7 @@ impl CapsuleBody {
 
     /// `count` points on the union's visible surface (area-uniform), each with its outward
     /// normal, from a seeded generator.
-    pub fn sample_surface(&self, count: usize, rng: &mut SplitMix64) -> Vec<(DVec3, DVec3)> {
+    pub fn sample_surface(&self, count: usize, rng: &mut SplitMix) -> Vec<(DVec3, DVec3)> {
         let areas: Vec<f64> = self.capsules.iter().map(Capsule::area).collect();
         let total: f64 = areas.iter().sum();
         let mut samples = Vec::with_capacity(count);
@@ -231,14 +231,14 @@ impl CapsuleBody {
     /// Scan-like query points: surface samples moved along the normal by -5 mm to +40 mm (skin
     /// and loose clothing), plus a fraction `outliers` of far points 0.2 to 1 m off the surface.
     pub fn scan_points(&self, count: usize, outliers: f64, seed: u64) -> Vec<DVec3> {
-        let mut rng = SplitMix64::new(seed);
+        let mut rng = SplitMix::new(seed);
         self.sample_surface(count, &mut rng)
             .into_iter()
             .map(|(p, n)| {
                 if rng.unit() < outliers {
-                    p + rng.direction() * rng.range(0.2, 1.0)
+                    p + rng.direction() * rng.uniform(0.2, 1.0)
                 } else {
-                    p + n * rng.range(-0.005, 0.04)
+                    p + n * rng.uniform(-0.005, 0.04)
                 }
             })
             .collect()
@@ -246,7 +246,7 @@ impl CapsuleBody {
 }
 
 /// An area-uniform point on a capsule's surface.
-fn capsule_surface_point(c: &Capsule, rng: &mut SplitMix64) -> DVec3 {
+fn capsule_surface_point(c: &Capsule, rng: &mut SplitMix) -> DVec3 {
     let axis = c.b - c.a;
     let len = axis.length();
     let cylinder = std::f64::consts::TAU * c.radius * len;
@@ -255,7 +255,7 @@ fn capsule_surface_point(c: &Capsule, rng: &mut SplitMix64) -> DVec3 {
         let w = axis / len;
         let u = w.any_orthonormal_vector();
         let v = w.cross(u);
-        let angle = rng.range(0.0, std::f64::consts::TAU);
+        let angle = rng.uniform(0.0, std::f64::consts::TAU);
         c.a + axis * rng.unit() + (u * angle.cos() + v * angle.sin()) * c.radius
     } else {
         let d = rng.direction();

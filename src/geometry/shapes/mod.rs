@@ -1,13 +1,11 @@
 //! Procedural meshes with known geometry, for tests and benchmarks: a plane grid, an icosphere
-//! and a body-like union of capsules, plus a small deterministic random generator.
+//! and a body-like union of capsules (random data comes from `crate::random`).
 //!
 //! The body-like mesh stands in for the body model in benchmarks until the real one is embedded.
 
 mod capsule_body;
-mod rng;
 
 pub use capsule_body::{Capsule, CapsuleBody};
-pub use rng::SplitMix64;
 
 use std::collections::HashMap;
 
