@@ -1,0 +1,89 @@
+//! Labels back to the scan points: a point takes the label of the alignment vertex it is
+//! attached to, unless its own colour contradicts that label with confidence (thin features the
+//! alignment's resolution cannot follow: a hem line, a stray point on the floor by a bare foot).
+//! The bar is lower towards cloth than towards skin: a cloth point taken for skin pulls the body
+//! onto the cloth (Eq. 3), a skin point taken for cloth only loses its tight fit. Unattached
+//! points, and points farther from their vertex than skin can be, are cloth.
+
+use super::attach::{Attachment, UNATTACHED};
+use super::label::Label;
+
+/// Thresholds on a point's own colour log-odds (nats) for overriding its vertex's label.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointOverride {
+    /// A point on a cloth vertex becomes skin above this log-odds.
+    pub to_skin: f64,
+    /// A point on a skin vertex becomes cloth below minus this log-odds.
+    pub to_cloth: f64,
+}
+
+impl Default for PointOverride {
+    fn default() -> Self {
+        Self {
+            to_skin: 8.0,
+            to_cloth: 4.0,
+        }
+    }
+}
+
+/// Point labels of one frame from its vertex labels. `attachment` comes from
+/// [`super::attach::attach_points`]; `log_odds` (skin-minus-cloth, nats; NaN or absent where the
+/// point has no colour) overrides the vertex label past the `thresholds`; points farther than
+/// `max_skin_distance` from their vertex are cloth.
+pub fn point_labels(
+    attachment: &Attachment,
+    vertex_labels: &[Label],
+    log_odds: Option<&[f32]>,
+    thresholds: PointOverride,
+    max_skin_distance: f64,
+) -> Vec<Label> {
+    attachment
+        .vertex
+        .iter()
+        .zip(&attachment.distance)
+        .enumerate()
+        .map(|(i, (&v, &d))| {
+            if v == UNATTACHED || d as f64 > max_skin_distance {
+                return Label::Cloth;
+            }
+            let label = vertex_labels.get(v as usize).copied().unwrap_or_default();
+            match log_odds.and_then(|l| l.get(i)).map(|&x| x as f64) {
+                Some(x) if x > thresholds.to_skin => Label::Skin,
+                Some(x) if x < -thresholds.to_cloth => Label::Cloth,
+                _ => label,
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vertex_label_unless_the_colour_is_sure() {
+        let vertex_labels = [Label::Skin, Label::Cloth];
+        let attach = Attachment {
+            vertex: vec![0, 1, 0, UNATTACHED, 1, 7],
+            distance: vec![0.0, 0.0, 0.0, f32::INFINITY, 0.0, 0.0],
+        };
+        let odds = [-3.0, 0.0, -20.0, 30.0, 20.0, f32::NAN];
+        let t = PointOverride {
+            to_skin: 10.0,
+            to_cloth: 2.0,
+        };
+        let labels = point_labels(&attach, &vertex_labels, Some(&odds), t, 1.0);
+        use Label::*;
+        assert_eq!(labels, vec![Cloth, Cloth, Cloth, Cloth, Skin, Cloth]);
+        let odds = [-1.0, 9.0, 0.0, 0.0, 0.0, 0.0];
+        let labels = point_labels(&attach, &vertex_labels, Some(&odds), t, 1.0);
+        assert_eq!(labels, vec![Skin, Cloth, Skin, Cloth, Cloth, Cloth]);
+        let plain = point_labels(&attach, &vertex_labels, None, t, 1.0);
+        assert_eq!(plain, vec![Skin, Cloth, Skin, Cloth, Cloth, Cloth]);
+        // Too far from its vertex for skin.
+        let mut far = attach.clone();
+        far.distance[0] = 2.0;
+        let labels = point_labels(&far, &vertex_labels, None, t, 1.0);
+        assert_eq!(labels[0], Cloth);
+    }
+}
