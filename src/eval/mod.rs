@@ -5,16 +5,19 @@
 //!
 //! Plain computation on meshes (the command line reads the files): [`metric`] (exact
 //! point-to-triangle distances), [`poser`] (posing `T_GT` to a result, the hook for the fitting
-//! core's optimiser), [`joints`], [`report`] (table and JSON).
+//! core's optimiser), [`joints`], [`report`] (table and JSON), and [`segmentation`] (skin/cloth
+//! labels against the synthetic ground truth).
 
 pub mod joints;
 pub mod metric;
 pub mod poser;
 pub mod report;
+pub mod segmentation;
 
 pub use metric::{registration_error, ErrorStats};
 pub use poser::{GroundTruthPoser, KnownPoses};
 pub use report::{EvalReport, FrameReport};
+pub use segmentation::SegmentationScore;
 
 use thiserror::Error;
 
