@@ -3,7 +3,7 @@
 //! smoothed over the alignment surface and over time; without colour everything is cloth.
 
 use super::appearance::{AppearanceModel, AppearanceOptions};
-use super::attach::{attach_points, Attachment};
+use super::attach::{attach_sequence, Attachment};
 use super::colour_table::ColourTable;
 use super::error::SegmentError;
 use super::input::FrameColours;
@@ -12,7 +12,7 @@ use super::mrf::{solve_labels, vertex_evidence, MrfWeights};
 use super::propagate::{point_labels, PointOverride};
 use super::samples::{every_nth, sample_points, seed_points};
 use super::seeds::skin_seed_vertices;
-use crate::geometry::{MeshTopology, TriMesh};
+use crate::geometry::{GeometryError, MeshTopology, TriMesh};
 use crate::model::BodyModel;
 use glam::DVec3;
 
@@ -28,15 +28,19 @@ pub struct SegmentOptions {
     pub appearance: AppearanceOptions,
     /// The MRF's pairwise weights.
     pub mrf: MrfWeights,
-    /// Points farther than this from every alignment vertex stay unattached and are cloth
+    /// Points farther than this from the alignment's surface stay unattached and are cloth
     /// (metres).
     pub max_attach_distance: f64,
-    /// Seed points (face, hands) must lie this close to their vertex (metres), which keeps
-    /// stray points and hair out of the skin model.
+    /// Seed points (on face and hand vertices) must lie this close to the surface (metres),
+    /// which keeps stray points and hair out of the skin model.
     pub max_seed_distance: f64,
-    /// Points farther than this from their vertex (metres) are cloth whatever their colour:
-    /// skin lies on the alignment (stray points in the air, the floor, loose cloth do not).
+    /// Points farther than this from the surface (metres) are cloth whatever their colour: skin
+    /// lies on the alignment (stray points in the air, the floor, loose cloth do not).
     pub max_skin_distance: f64,
+    /// Points less than this above the alignment's lowest point (metres, +Y up) are the floor:
+    /// unattached and cloth, so they neither vote on the feet's labels nor turn skin there.
+    /// `None` keeps them.
+    pub floor_margin: Option<f64>,
     /// Most colour samples (over the whole sequence) used to learn the colour models.
     pub max_samples: usize,
     /// A point's log-odds enters its vertex's evidence clamped to +- this (nats), so a few
@@ -55,8 +59,9 @@ impl Default for SegmentOptions {
             appearance: AppearanceOptions::default(),
             mrf: MrfWeights::default(),
             max_attach_distance: 0.10,
-            max_seed_distance: 0.03,
+            max_seed_distance: 0.02,
             max_skin_distance: 0.03,
+            floor_margin: Some(0.005),
             max_samples: 40_000,
             evidence_clamp: 6.0,
             point_override: PointOverride::default(),
@@ -97,8 +102,9 @@ pub struct Segmentation {
     /// Per frame and vertex, the probability of its label given its neighbours' (0.5 to 1; 1
     /// in all-cloth mode).
     pub vertex_confidence: Vec<Vec<f32>>,
-    /// Per frame, the alignment vertex each point is attached to (nearest), or
-    /// [`UNATTACHED`](super::attach::UNATTACHED).
+    /// Per frame, the alignment vertex each point is attached to (the heaviest corner of the
+    /// closest triangle), or [`UNATTACHED`](super::attach::UNATTACHED); empty per frame when
+    /// everything is cloth because of the options or the missing colours (nothing to carry).
     pub point_vertices: Vec<Vec<u32>>,
     /// Colour or all-cloth.
     pub mode: SegmentMode,
@@ -144,26 +150,30 @@ pub fn segment_sequence(
     options: &SegmentOptions,
 ) -> Result<Segmentation, SegmentError> {
     validate(frames, alignments, model, options)?;
-    let attachments = frames
-        .iter()
-        .zip(alignments)
-        .enumerate()
-        .map(|(k, (f, a))| attach_points(f.points, a, options.max_attach_distance, k))
-        .collect::<Result<Vec<Attachment>, _>>()?;
-    let reason = if options.all_cloth {
-        AllClothReason::Requested
+    if options.all_cloth {
+        return Ok(all_cloth(frames, None, model, AllClothReason::Requested));
+    }
+    if frames.iter().all(|f| f.colours.is_none()) {
+        return Ok(all_cloth(frames, None, model, AllClothReason::NoColour));
+    }
+    let points: Vec<&[DVec3]> = frames.iter().map(|f| f.points).collect();
+    let attachments = attach_sequence(
+        &points,
+        alignments,
+        &model.data().triangles,
+        options.max_attach_distance,
+        options.floor_margin,
+    )?;
+    let table = ColourTable::new(frames, &attachments);
+    let reason = if table.is_empty() {
+        AllClothReason::NoColour
     } else {
-        let table = ColourTable::new(frames, &attachments);
-        if table.is_empty() {
-            AllClothReason::NoColour
-        } else {
-            match segment_by_colour(&attachments, &table, model, options)? {
-                Some(segmentation) => return Ok(segmentation),
-                None => AllClothReason::NoSkinSeeds,
-            }
+        match segment_by_colour(&attachments, &table, model, options)? {
+            Some(segmentation) => return Ok(segmentation),
+            None => AllClothReason::NoSkinSeeds,
         }
     };
-    Ok(all_cloth(frames, attachments, model, reason))
+    Ok(all_cloth(frames, Some(attachments), model, reason))
 }
 
 /// The colour path: appearance models from the seeds and samples, then MRF rounds (with
@@ -269,6 +279,12 @@ fn validate(
                 got: a.len(),
             });
         }
+        if let Some(vertex) = a.iter().position(|p| !p.is_finite()) {
+            return Err(SegmentError::Alignment {
+                frame: k,
+                source: GeometryError::NonFiniteVertex { vertex },
+            });
+        }
         if let Some(c) = f.colours.filter(|c| c.len() != f.points.len()) {
             return Err(SegmentError::ColourCount {
                 frame: k,
@@ -304,6 +320,9 @@ fn validate(
             )));
         }
     }
+    if options.floor_margin.is_some_and(|m| !m.is_finite()) {
+        return Err(SegmentError::Option("floor_margin must be finite".into()));
+    }
     let a = &options.appearance;
     if a.skin_components == 0 || a.cloth_components == 0 {
         return Err(SegmentError::Option(
@@ -326,14 +345,18 @@ fn validate(
     Ok(())
 }
 
-/// The all-cloth result.
+/// The all-cloth result (with the attachments when they were computed).
 fn all_cloth(
     frames: &[FrameColours],
-    attachments: Vec<Attachment>,
+    attachments: Option<Vec<Attachment>>,
     model: &BodyModel,
     reason: AllClothReason,
 ) -> Segmentation {
     let n = model.n_vertices();
+    let point_vertices = match attachments {
+        Some(a) => a.into_iter().map(|a| a.vertex).collect(),
+        None => vec![Vec::new(); frames.len()],
+    };
     Segmentation {
         point_labels: frames
             .iter()
@@ -341,7 +364,7 @@ fn all_cloth(
             .collect(),
         vertex_labels: vec![vec![Label::Cloth; n]; frames.len()],
         vertex_confidence: vec![vec![1.0; n]; frames.len()],
-        point_vertices: attachments.into_iter().map(|a| a.vertex).collect(),
+        point_vertices,
         mode: SegmentMode::AllCloth(reason),
         appearance: None,
         energy: 0.0,

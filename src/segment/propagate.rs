@@ -27,7 +27,7 @@ impl Default for PointOverride {
 }
 
 /// Point labels of one frame from its vertex labels. `attachment` comes from
-/// [`super::attach::attach_points`]; `log_odds` (skin-minus-cloth, nats; NaN or absent where the
+/// [`super::attach::attach_sequence`]; `log_odds` (skin-minus-cloth, nats; NaN or absent where the
 /// point has no colour) overrides the vertex label past the `thresholds`; points farther than
 /// `max_skin_distance` from their vertex are cloth.
 pub fn point_labels(
