@@ -374,7 +374,7 @@ fn all_cloth(
 /// The body model's undirected mesh edges.
 fn mesh_edges(model: &BodyModel) -> Result<Vec<[u32; 2]>, SegmentError> {
     let d = model.data();
-    let mesh = TriMesh::new(d.template.clone(), d.triangles.clone())
-        .map_err(|source| SegmentError::Alignment { frame: 0, source })?;
+    let mesh =
+        TriMesh::new(d.template.clone(), d.triangles.clone()).map_err(SegmentError::ModelMesh)?;
     Ok(MeshTopology::new(&mesh).edges().to_vec())
 }

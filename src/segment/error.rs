@@ -45,6 +45,9 @@ pub enum SegmentError {
         /// The geometry error.
         source: GeometryError,
     },
+    /// The body model's mesh cannot be used (no triangles).
+    #[error("the body model's mesh: {0}")]
+    ModelMesh(GeometryError),
     /// An option is out of range.
     #[error("invalid segmentation option: {0}")]
     Option(String),
