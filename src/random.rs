@@ -1,10 +1,10 @@
 //! The one seeded random generator behind every piece of synthetic data (test meshes, synthetic
-//! models and scans, the synthetic sequences): SplitMix64 (Steele, Lea, Flood 2014), integer
+//! models and scans, the synthetic sequences): SplitMix (Steele, Lea, Flood 2014), integer
 //! arithmetic only, so a seed gives the same numbers on every platform.
 
 use glam::DVec3;
 
-/// A deterministic pseudo-random sequence (SplitMix64); the field is its state.
+/// A deterministic pseudo-random sequence (SplitMix); the field is its state.
 #[derive(Clone, Debug)]
 pub struct SplitMix(pub u64);
 
