@@ -107,6 +107,7 @@ fn weights_only(w: impl Fn(&mut Weights)) -> Objective<'static> {
         prior: 0.0,
         shape_prior: 0.0,
         model_to_scan: 0.0,
+        floor: 0.0,
     };
     w(&mut weights);
     Objective {
@@ -159,8 +160,19 @@ fn skin_outside_fit_gradients_free_form() {
         t.x += 0.003 * ((i as f64) * 0.37).sin();
     }
     let scan = scan_near(model, &state, 300, true);
-    let probe: Vec<usize> = (0..model.n_vertices()).step_by(997).collect();
+    let mut probe: Vec<usize> = (0..model.n_vertices()).step_by(997).collect();
+    // The floor term: a plane 3 cm above the lowest posed vertex, probed at a vertex below it.
+    let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
+    let lowest = (0..posed.len())
+        .min_by(|&a, &b| posed[a].y.total_cmp(&posed[b].y))
+        .unwrap();
+    probe.push(lowest);
+    let floor = Objective {
+        floor: Some(posed[lowest].y + 0.03),
+        ..weights_only(|w| w.floor = 100.0)
+    };
     for objective in [
+        floor,
         weights_only(|w| w.skin = 100.0),
         weights_only(|w| w.outside = 100.0),
         weights_only(|w| w.fit = 3.0),

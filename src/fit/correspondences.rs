@@ -1,10 +1,12 @@
 //! The data pass of one iteration: pose the body, refit the surface index, find every scan
 //! point's closest point on M(T_Est, theta) (batched, warm-started from the last pass) and score
-//! the data terms (Eq. 3, Eq. 4, E_fit, and the initialisation's model-to-scan term).
+//! the data terms (Eq. 3, Eq. 4, E_fit, the floor term, and the initialisation's model-to-scan
+//! term).
 
 use super::energy::Energies;
 use super::error::FitError;
 use super::fit_term::fit_term;
+use super::floor_term::{floor_term, FloorRow};
 use super::model_to_scan_term::model_to_scan_term;
 use super::objective::Objective;
 use super::outside_term::outside_term;
@@ -34,6 +36,8 @@ pub struct DataPass {
     m2s_omega: Vec<f64>,
     /// Number of cloth points inside the body at the last evaluation.
     pub inside_count: usize,
+    /// Posed vertices below the floor.
+    floor_rows: Vec<FloorRow>,
 }
 
 impl DataPass {
@@ -49,6 +53,7 @@ impl DataPass {
             m2s_nearest: Vec::new(),
             m2s_omega: Vec::new(),
             inside_count: 0,
+            floor_rows: Vec::new(),
         }
     }
 
@@ -130,6 +135,7 @@ impl DataPass {
         if w.model_to_scan > 0.0 {
             e.model_to_scan = self.evaluate_model_to_scan(model, scan, objective)?;
         }
+        e.floor = floor_term(&self.posed.vertices, objective, &mut self.floor_rows);
         Ok(e)
     }
 
@@ -197,6 +203,9 @@ impl DataPass {
                 points[i] - cp.point,
                 omega,
             );
+        }
+        for row in &self.floor_rows {
+            system.add_vertex_axis(row.vertex as usize, 1, -row.depth, row.weight);
         }
         if !self.m2s_omega.is_empty() {
             let scan_points = scan.points();

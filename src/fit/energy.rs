@@ -20,6 +20,8 @@ pub struct Energies {
     pub shape_prior: f64,
     /// The initialisation's model-to-scan term (model vertices to their nearest scan point).
     pub model_to_scan: f64,
+    /// The floor term (body vertices below the floor plane, squared depth).
+    pub floor: f64,
 }
 
 impl Energies {
@@ -32,11 +34,12 @@ impl Energies {
             + self.prior
             + self.shape_prior
             + self.model_to_scan
+            + self.floor
     }
 
-    /// The data terms only (skin, outside, fit, model-to-scan).
+    /// The data terms only (skin, outside, fit, model-to-scan, floor).
     pub fn data(&self) -> f64 {
-        self.skin + self.outside + self.fit + self.model_to_scan
+        self.skin + self.outside + self.fit + self.model_to_scan + self.floor
     }
 
     /// Whether every term is finite.

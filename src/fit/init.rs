@@ -12,7 +12,7 @@
 use super::error::FitError;
 use super::objective::{DataNormalisation, Objective, RobustScales, Weights};
 use super::progress::{FitEvent, FitStage, Progress};
-use super::scan::FitScan;
+use super::scan::{FitScan, PointLabel};
 use super::solver::{minimize, Problem, SolverOptions, StageReport, Workspace};
 use super::variables::{FitState, FreeVariables};
 use crate::geometry::VertexIndex;
@@ -51,6 +51,10 @@ pub struct InitOptions {
     pub min_coverage: f64,
     /// The distance of the coverage tests (metres).
     pub coverage_distance: f64,
+    /// Weight (through g, Eq. 3) of labelled cloth points in the initialisation's all-skin
+    /// fits, in [0, 1]: wide cloth such as a skirt otherwise drags the legs apart or into a
+    /// squat. Scans without skin points (all cloth) weigh every point fully.
+    pub cloth_weight: f64,
 }
 
 impl Default for InitOptions {
@@ -70,16 +74,19 @@ impl Default for InitOptions {
                 prior: 1.0,
                 shape_prior: 0.1,
                 model_to_scan: 0.0,
+                floor: 0.0,
             },
             scales: RobustScales {
                 skin: 0.05,
                 fit: 0.05,
+                fit_free_form: 0.05,
                 model_to_scan: 0.05,
             },
             min_points: 300,
             max_median_distance: 0.03,
             min_coverage: 0.5,
             coverage_distance: 0.05,
+            cloth_weight: 0.1,
         }
     }
 }
@@ -237,7 +244,25 @@ pub fn initialise(
         ..Objective::default()
     };
     let free = FreeVariables::model_only(model);
-    let small = FitScan::all_skin(scan.subsample(options.hypothesis_points).points())?;
+    // Every point as skin (the short fits need no segmentation); labelled cloth points weigh
+    // `cloth_weight` through g so that wide cloth (a skirt) does not inflate the legs.
+    let prepare = |count: usize| -> Result<FitScan, FitError> {
+        let sub = scan.subsample(count);
+        let mut all = FitScan::all_skin(sub.points())?;
+        if sub.skin_count() > 0 && sub.skin_count() < sub.len() {
+            let g = sub
+                .labels()
+                .iter()
+                .map(|&l| match l {
+                    PointLabel::Skin => 1.0,
+                    PointLabel::Cloth => options.cloth_weight,
+                })
+                .collect();
+            all.set_skin_weights(g)?;
+        }
+        Ok(all)
+    };
+    let small = prepare(options.hypothesis_points)?;
     let mut report = InitReport {
         floor,
         height,
@@ -310,7 +335,7 @@ pub fn initialise(
         return Err(FitError::Cancelled);
     }
 
-    let coarse = FitScan::all_skin(scan.subsample(options.coarse_points).points())?;
+    let coarse = prepare(options.coarse_points)?;
     let problem = Problem {
         model,
         scan: &coarse,

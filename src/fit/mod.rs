@@ -5,11 +5,12 @@
 //!
 //! One file per job: the penalties ([`robust`]), the scan ([`scan`]), the skin weight g
 //! ([`skin_weight`]), one file per term ([`skin_term`], [`outside_term`], [`fit_term`],
-//! [`coupling_term`], [`prior_term`], the initialisation's [`model_to_scan_term`], all on the
-//! generic [`point_term`]), the data pass ([`correspondences`]), the posed-vertex system
-//! ([`vertex_system`]), the unknowns ([`variables`]), the normal equations
-//! ([`normal_equations`]), the sparse Cholesky ([`linear_solver`]), the iteration ([`solver`]),
-//! the initialisation ([`init`]), the public entry ([`single_frame`]) and [`progress`].
+//! [`coupling_term`], [`prior_term`], [`floor_term`], the initialisation's
+//! [`model_to_scan_term`]; the point terms share [`point_term`]), the data pass
+//! ([`correspondences`]), the posed-vertex system ([`vertex_system`]), the unknowns
+//! ([`variables`]), the normal equations ([`normal_equations`]), the sparse Cholesky
+//! ([`linear_solver`]), the iteration ([`solver`]), the initialisation ([`init`]), the public
+//! entry ([`single_frame`]) and [`progress`].
 //! `docs/fitting.md` gives the normalisation, the scales and the measured figures.
 
 pub mod correspondences;
@@ -17,6 +18,7 @@ pub mod coupling_term;
 pub mod energy;
 pub mod error;
 pub mod fit_term;
+pub mod floor_term;
 pub mod init;
 pub mod linear_solver;
 pub mod model_to_scan_term;
@@ -42,7 +44,9 @@ pub use init::{initialise, InitOptions, InitReport};
 pub use objective::{CouplingTarget, DataNormalisation, Objective, RobustScales, Weights};
 pub use progress::{FitEvent, FitStage, IterationReport, IterationTimings, NoProgress, Progress};
 pub use scan::{FitScan, PointLabel};
-pub use single_frame::{fit_from_state, fit_single_frame, SingleFrameFit, SingleFrameOptions};
+pub use single_frame::{
+    fit_from_state, fit_single_frame, floor_below_scan, SingleFrameFit, SingleFrameOptions,
+};
 pub use skin_weight::SkinWeightOptions;
 pub use solver::{minimize, Problem, SolverOptions, StageReport, StopReason, Workspace};
 pub use variables::{FitState, FreeVariables, UnknownLayout};

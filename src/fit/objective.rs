@@ -25,6 +25,8 @@ pub struct Weights {
     /// Weight of the model-to-scan term (model vertex to nearest scan point, Geman-McClure);
     /// used by the initialisation only.
     pub model_to_scan: f64,
+    /// Weight of the floor term (posed body vertices below [`Objective::floor`]), where one is set.
+    pub floor: f64,
 }
 
 impl Default for Weights {
@@ -34,21 +36,31 @@ impl Default for Weights {
             outside: 100.0,
             fit: 3.0,
             coupling: 1.0,
-            prior: 0.01,
+            prior: 0.003,
             shape_prior: 0.0,
             model_to_scan: 0.0,
+            floor: 100.0,
         }
     }
 }
 
 /// Scales sigma of the Geman-McClure penalties, in metres (where a residual pays half the
 /// saturated cost `sigma^2`).
+///
+/// E_fit has two: a body confined to the shape space cannot swell locally, so a wide scale
+/// lets tight and moderately loose cloth hold its volume (`fit`); a free template can, and
+/// with that scale it swells out towards loose cloth wherever it lies within reach, so while
+/// T_Est is free only cloth within a few millimetres pulls (`fit_free_form`). Measured in
+/// `docs/fitting.md`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RobustScales {
     /// sigma of E_skin (Eq. 3): skin points farther than this are treated as outliers.
     pub skin: f64,
-    /// sigma of E_fit: cloth within about this distance pulls the body, looser cloth barely.
+    /// sigma of E_fit while the template is the model's (`M(beta, 0)`, or a fixed T_Est):
+    /// cloth within about this distance pulls the body, looser cloth barely.
     pub fit: f64,
+    /// sigma of E_fit while the free-form template T_Est is free (full, fusion, tracking).
+    pub fit_free_form: f64,
     /// sigma of the initialisation's model-to-scan term.
     pub model_to_scan: f64,
 }
@@ -57,7 +69,8 @@ impl Default for RobustScales {
     fn default() -> Self {
         Self {
             skin: 0.02,
-            fit: 0.01,
+            fit: 0.03,
+            fit_free_form: 0.003,
             model_to_scan: 0.05,
         }
     }
@@ -92,7 +105,7 @@ impl Default for DataNormalisation {
 }
 
 /// The default [`DataNormalisation::ReferencePoints`].
-pub const DEFAULT_REFERENCE_POINTS: f64 = 1000.0;
+pub const DEFAULT_REFERENCE_POINTS: f64 = 300.0;
 
 impl DataNormalisation {
     /// The factor multiplying sums over `count` data residuals of a model with `vertices`.
@@ -103,6 +116,18 @@ impl DataNormalisation {
             DataNormalisation::ModelVertices => vertices as f64 / count,
             DataNormalisation::Sum => 1.0,
         }
+    }
+}
+
+impl RobustScales {
+    /// The scales in force for a problem whose template is (`free_template`) or is not free:
+    /// `fit` becomes `fit_free_form` when T_Est is free.
+    pub fn in_force(&self, free_template: bool) -> Self {
+        let mut s = *self;
+        if free_template {
+            s.fit = self.fit_free_form;
+        }
+        s
     }
 }
 
@@ -120,6 +145,10 @@ pub struct Objective<'a> {
     pub coupling_weights: Option<&'a [f64]>,
     /// How data terms are normalised.
     pub normalisation: DataNormalisation,
+    /// Height (metres, +Y up) of a floor the posed body must not sink below, or `None`.
+    /// Not in the paper: E_outside keeps the body inside visible cloth only, and nothing is
+    /// seen under a shoe's sole, so E_fit can drag feet down through it (`docs/fitting.md`).
+    pub floor: Option<f64>,
 }
 
 impl Default for Objective<'_> {
@@ -130,6 +159,7 @@ impl Default for Objective<'_> {
             coupling: CouplingTarget::Model,
             coupling_weights: None,
             normalisation: DataNormalisation::default(),
+            floor: None,
         }
     }
 }

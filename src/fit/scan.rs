@@ -107,6 +107,14 @@ impl FitScan {
             .count()
     }
 
+    /// The height (y) below which a fraction `q` of the points lie.
+    pub fn height_quantile(&self, q: f64) -> f64 {
+        let mut ys: Vec<f64> = self.points.iter().map(|p| p.y).collect();
+        let k = ((ys.len() - 1) as f64 * q.clamp(0.0, 1.0)).round() as usize;
+        let (_, v, _) = ys.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
+        *v
+    }
+
     /// Replaces the skin weights (one per point, each in [0, 1]).
     pub fn set_skin_weights(&mut self, weights: Vec<f64>) -> Result<(), FitError> {
         if weights.len() != self.points.len() || weights.iter().any(|w| !(0.0..=1.0).contains(w)) {

@@ -190,9 +190,11 @@ impl Workspace {
             self.data.reset_scan();
             self.scan_key = key;
         }
-        let mut e = self
-            .data
-            .evaluate(model, state, problem.scan, &problem.objective)?;
+        let objective = Objective {
+            scales: problem.objective.scales.in_force(problem.free.template),
+            ..problem.objective
+        };
+        let mut e = self.data.evaluate(model, state, problem.scan, &objective)?;
         let w = &problem.objective.weights;
         if let Some(t) = &state.template {
             if w.coupling > 0.0 {

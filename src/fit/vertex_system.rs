@@ -90,6 +90,17 @@ impl VertexSystem {
     }
 }
 
+impl VertexSystem {
+    /// Adds a residual along one coordinate axis of vertex `i`: `r = v_i[axis] - target`
+    /// given as `offset`, with weight `omega` (energy `omega r^2`; the floor term).
+    #[inline]
+    pub fn add_vertex_axis(&mut self, i: usize, axis: usize, offset: f64, omega: f64) {
+        const DIAGONAL: [usize; 3] = [0, 3, 5];
+        self.diagonal[i][DIAGONAL[axis]] += omega;
+        self.gradient[i][axis] += offset * omega;
+    }
+}
+
 #[inline]
 fn add_scaled(block: &mut Sym3, add: &Sym3, scale: f64) {
     for k in 0..6 {

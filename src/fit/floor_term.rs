@@ -1,0 +1,49 @@
+//! The floor term (not in the paper): `l_floor (reference / N_vertices) sum_i max(0, f - v_i.y)^2`
+//! over the posed body vertices v_i and a floor height f (+Y up), each vertex weighed like one
+//! data point. E_outside (Eq. 4) keeps the body inside the cloth that is seen, but nothing is seen
+//! under a shoe's sole or in the floor's shadow, so without it E_fit can drag the feet down
+//! through the sole (measured in `docs/fitting.md`).
+
+use super::objective::Objective;
+
+/// One posed vertex below the floor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FloorRow {
+    /// The vertex.
+    pub vertex: u32,
+    /// How far below the floor it is (metres, positive).
+    pub depth: f64,
+    /// Its weight (lambda and normalisation included).
+    pub weight: f64,
+}
+
+/// The floor term of `vertices` (posed, +Y up) under `objective`, with the rows of the vertices
+/// below the floor written to `rows` (cleared first). Zero without a floor or weight.
+pub fn floor_term(
+    vertices: &[glam::DVec3],
+    objective: &Objective,
+    rows: &mut Vec<FloorRow>,
+) -> f64 {
+    rows.clear();
+    let Some(floor) = objective.floor else {
+        return 0.0;
+    };
+    if objective.weights.floor == 0.0 {
+        return 0.0;
+    }
+    let n = vertices.len();
+    let weight = objective.weights.floor * objective.normalisation.scale(n, n);
+    let mut energy = 0.0;
+    for (i, v) in vertices.iter().enumerate() {
+        let depth = floor - v.y;
+        if depth > 0.0 {
+            energy += weight * depth * depth;
+            rows.push(FloorRow {
+                vertex: i as u32,
+                depth,
+                weight,
+            });
+        }
+    }
+    energy
+}
