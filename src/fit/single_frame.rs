@@ -1,12 +1,14 @@
 //! The public entry: one scan in, one body out (section 4.1). Initialise automatically (or start
-//! from a given state, e.g. the previous frame), fit the model alone with section 4.1's terms,
-//! compute the skin weights g on that body (Fig. 3), then minimise the full single-frame
-//! objective over T_Est, beta, theta and translation, first on a subsample, then on every point.
+//! from a given state, e.g. the previous frame), fit the model alone with section 4.1's terms
+//! (beta, theta, translation; E_fit at its wide scale), compute the skin weights g on that body
+//! (Fig. 3), then minimise the single-frame objective over T_Est and beta at that pose (E_fit at
+//! its narrow scale), first on a subsample, then on every point. A floor plane under the scan's
+//! lowest points keeps the feet from sinking through unseen soles.
 
 use super::energy::Energies;
 use super::error::FitError;
 use super::init::{initialise, InitOptions, InitReport};
-use super::objective::{Objective, RobustScales, Weights};
+use super::objective::{DataNormalisation, Objective, RobustScales, Weights};
 use super::progress::{FitStage, Progress};
 use super::scan::FitScan;
 use super::skin_weight::{set_skin_weights_from_alignment, SkinWeightOptions};
@@ -36,6 +38,23 @@ pub struct SingleFrameOptions {
     pub free_form_subsample_solver: SolverOptions,
     /// Solver limits of the free-form stage on every point.
     pub free_form_solver: SolverOptions,
+    /// Whether theta and the translation stay free in the free-form stage. Off by default: the
+    /// model-only stage settles the pose with the wide E_fit scale; with T_Est free and the
+    /// narrow one, weakly constrained parts (feet in shoes, limbs in loose sleeves) drift
+    /// while T_Est compensates (measured in `docs/fitting.md`).
+    pub free_form_pose: bool,
+    /// How data terms are weighed against the coupling and prior.
+    pub normalisation: DataNormalisation,
+    /// The floor term's plane: this far (metres) below the scan's 0.1 % height quantile
+    /// ([`floor_below_scan`]); `None`: no floor term.
+    pub floor_margin: Option<f64>,
+}
+
+/// A floor plane `margin` below the scan's 0.1 % height quantile (its lowest points, whether
+/// floor, shoes or bare feet, with stray outliers ignored): the posed body may not sink
+/// below it (the floor term of [`Objective::floor`]).
+pub fn floor_below_scan(scan: &FitScan, margin: f64) -> f64 {
+    scan.height_quantile(0.001) - margin
 }
 
 impl Default for SingleFrameOptions {
@@ -61,6 +80,9 @@ impl Default for SingleFrameOptions {
                 relative_tolerance: 5e-4,
                 ..SolverOptions::default()
             },
+            free_form_pose: false,
+            floor_margin: Some(0.01),
+            normalisation: DataNormalisation::default(),
         }
     }
 }
@@ -114,6 +136,8 @@ pub fn fit_from_state(
     let objective = Objective {
         weights: options.weights,
         scales: options.scales,
+        floor: options.floor_margin.map(|m| floor_below_scan(scan, m)),
+        normalisation: options.normalisation,
         ..Objective::default()
     };
     let mut stages = Vec::new();
@@ -155,7 +179,11 @@ pub fn fit_from_state(
         },
         None => model_state.with_free_form(model),
     };
-    let free = FreeVariables::full(model);
+    let free = if options.free_form_pose {
+        FreeVariables::full(model)
+    } else {
+        FreeVariables::template_and_shape()
+    };
     if options.free_form_subsample > 0 && options.free_form_subsample < scan.len() {
         let sub = scan.subsample(options.free_form_subsample);
         let problem = Problem {

@@ -129,6 +129,12 @@ impl FreeVariables {
 
     /// The fusion fit of Eq. 7: T_Est and beta (theta fixed at 0, translation fixed).
     pub fn fusion() -> Self {
+        Self::template_and_shape()
+    }
+
+    /// T_Est and beta at a fixed pose (the fusion fit, and the single-frame free-form stage
+    /// after the model-only stage has settled the pose).
+    pub fn template_and_shape() -> Self {
         Self {
             template: true,
             shape: true,
