@@ -8,6 +8,8 @@
 //! through `dv_i/dT_i = M_i` and the vertex's global Jacobian), the coupling term's constant
 //! blocks (Eq. 5) and the priors (Eq. 6).
 
+mod rows;
+
 use super::coupling_term::Coupling;
 use super::variables::{FreeVariables, UnknownLayout};
 use super::vertex_system::{sym3_to_mat, VertexSystem};
@@ -47,6 +49,8 @@ pub struct NormalEquations {
     /// Dense `P x P` global block (row-major, lower part used) and gradient over all columns.
     dense: Vec<f64>,
     dense_gradient: Vec<f64>,
+    /// Per vertex: whether its Jacobian is in `jacobians` (row assembly).
+    touched: Vec<bool>,
 }
 
 impl NormalEquations {
@@ -141,6 +145,7 @@ impl NormalEquations {
             scratch: vec![DVec3::ZERO; p],
             dense: vec![0.0; p * p],
             dense_gradient: vec![0.0; p],
+            touched: Vec::new(),
         }
     }
 
@@ -183,6 +188,8 @@ impl NormalEquations {
         let k = self.layout.params.n_shape;
         let nt = self.layout.n_template;
         let any_global = self.layout.n_global() > 0;
+        // Pose joints whose columns are free: the others' Jacobian columns are never read.
+        let free_pose = self.free.pose;
         self.values.fill(0.0);
         self.gradient.fill(0.0);
         self.dense.copy_from_slice(prior_hessian);
@@ -210,7 +217,7 @@ impl NormalEquations {
                 scratch.fill(DVec3::ZERO);
                 let mut add_vertex = |s: &DMat3, j: usize, jacs: &[DVec3]| {
                     let d = &jacs[j * p..(j + 1) * p];
-                    let mut bits = self.vertex_masks[j];
+                    let mut bits = self.vertex_masks[j] & free_pose;
                     while bits != 0 {
                         let joint = bits.trailing_zeros() as usize;
                         bits &= bits - 1;
@@ -231,10 +238,10 @@ impl NormalEquations {
                 }
                 // Dense block (lower) += D_i^T E_i, gradient += D_i^T h_i.
                 let d = &self.jacobians[i * p..(i + 1) * p];
-                let umask = self.union_masks[i];
+                let umask = self.union_masks[i] & free_pose;
                 let mut cols_d = [0u16; 256];
                 let mut nd = 0;
-                let mut bits = self.vertex_masks[i];
+                let mut bits = self.vertex_masks[i] & free_pose;
                 while bits != 0 {
                     let joint = bits.trailing_zeros() as usize;
                     bits &= bits - 1;
@@ -339,7 +346,14 @@ impl NormalEquations {
                 }
             }
         }
-        // The dense global block and gradient.
+        self.copy_dense();
+    }
+
+    /// Copies the dense global block and gradient (lower triangle, all columns) into the free
+    /// unknowns' entries.
+    fn copy_dense(&mut self) {
+        let p = self.layout.params.len();
+        let nt = self.layout.n_template;
         let ng = self.layout.n_global();
         for u in 0..ng {
             let cu = self.layout.global_column[u];

@@ -92,8 +92,13 @@ pub fn set_skin_weights_from_alignment(
     alignment: &TriMesh,
     options: &SkinWeightOptions,
 ) -> Result<(), FitError> {
-    if scan.skin_count() == 0 {
+    let skin = scan.skin_count();
+    if skin == 0 {
         return Ok(());
+    }
+    if skin == scan.len() {
+        // No cloth anywhere: g = 1 (the geodesic distance to cloth is infinite).
+        return scan.set_skin_weights(vec![1.0; skin]);
     }
     let cloth = alignment_cloth_vertices(alignment.positions(), scan)?;
     let topology = MeshTopology::new(alignment);

@@ -25,6 +25,11 @@ use crate::model::BodyModel;
 use glam::DVec3;
 use std::ops::ControlFlow;
 
+/// Without a free template, the global block is assembled residual by residual
+/// (`NormalEquations::assemble_rows`) below this many scan points per model vertex, else
+/// through the per-vertex blocks (measured in `docs/fitting.md`).
+const ROW_ASSEMBLY_POINTS_PER_VERTEX: f64 = 2.0;
+
 /// Stopping rules and limits of one [`minimize`] call.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SolverOptions {
@@ -243,7 +248,14 @@ impl Workspace {
         let n = model.n_vertices();
         let p = crate::model::ParamLayout::of(model).len();
         let edges = self.topology(model)?.edges().len();
-        self.system.reset(n, edges);
+        // Without a free template, few residuals are cheaper row by row than per vertex.
+        let by_rows = !problem.free.template
+            && (problem.scan.len() as f64) < ROW_ASSEMBLY_POINTS_PER_VERTEX * n as f64;
+        if by_rows {
+            self.system.reset_rows();
+        } else {
+            self.system.reset(n, edges);
+        }
         self.data.accumulate(model, problem.scan, &mut self.system);
         let v = &mut self.vectors;
         v.prior_h.clear();
@@ -287,6 +299,16 @@ impl Workspace {
             None
         };
         let eq = &mut self.systems[k].equations;
+        if by_rows {
+            eq.assemble_rows(
+                model,
+                &self.data.posed,
+                &self.system.rows,
+                &v.prior_h,
+                &v.prior_g,
+            );
+            return Ok(());
+        }
         eq.assemble(
             model,
             &self.data.posed,

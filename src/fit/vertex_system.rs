@@ -13,8 +13,28 @@ use glam::DVec3;
 /// A symmetric 3x3 block stored as (xx, xy, xz, yy, yz, zz).
 pub type Sym3 = [f64; 6];
 
+/// One scalar residual `r` of the data terms with `d r / d v_c = coefficient_c n` for up to
+/// three posed vertices (a point-to-surface distance, or one coordinate of a vertex).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ResidualRow {
+    /// The vertices it depends on (`coefficient` 0 for unused slots).
+    pub vertices: [u32; 3],
+    /// `d r / d v_c` along `direction`, per vertex.
+    pub coefficients: [f64; 3],
+    /// The unit direction of the derivative.
+    pub direction: DVec3,
+    /// The residual.
+    pub residual: f64,
+    /// Its IRLS weight.
+    pub omega: f64,
+}
+
 /// Gauss-Newton blocks over posed vertices: `H = sum omega J^T J`, `g = sum omega r J` (so the
 /// quadratic model of the data energy is `E + 2 g.dv + dv^T H dv`).
+///
+/// In row mode ([`VertexSystem::reset_rows`]) the residuals are kept as [`ResidualRow`]s
+/// instead: when only the global parameters are free and the residuals are few, building the
+/// global block row by row is cheaper than through the per-vertex blocks.
 #[derive(Clone, Debug, Default)]
 pub struct VertexSystem {
     /// Block (i, i) per vertex.
@@ -23,17 +43,32 @@ pub struct VertexSystem {
     pub edges: Vec<Sym3>,
     /// `g` per vertex.
     pub gradient: Vec<DVec3>,
+    /// The residuals, in row mode.
+    pub rows: Vec<ResidualRow>,
+    /// Whether residuals are kept as rows (no blocks).
+    pub row_mode: bool,
 }
 
 impl VertexSystem {
     /// Zeroed blocks for `vertices` vertices and `edges` edges (reusing the buffers).
     pub fn reset(&mut self, vertices: usize, edges: usize) {
+        self.row_mode = false;
+        self.rows.clear();
         self.diagonal.clear();
         self.diagonal.resize(vertices, [0.0; 6]);
         self.edges.clear();
         self.edges.resize(edges, [0.0; 6]);
         self.gradient.clear();
         self.gradient.resize(vertices, DVec3::ZERO);
+    }
+
+    /// Row mode: no blocks, residuals kept as rows.
+    pub fn reset_rows(&mut self) {
+        self.row_mode = true;
+        self.rows.clear();
+        self.diagonal.clear();
+        self.edges.clear();
+        self.gradient.clear();
     }
 
     /// Adds one point-to-surface residual `dist = |offset|` with `offset = s - q`, the closest
@@ -50,6 +85,17 @@ impl VertexSystem {
     ) {
         let d2 = offset.length_squared();
         if !(d2 > 1e-24) || omega == 0.0 {
+            return;
+        }
+        if self.row_mode {
+            let d = d2.sqrt();
+            self.rows.push(ResidualRow {
+                vertices: corners,
+                coefficients: (-bary).to_array(),
+                direction: offset / d,
+                residual: d,
+                omega,
+            });
             return;
         }
         // omega n n^T with n = offset / |offset|.
@@ -82,6 +128,12 @@ impl VertexSystem {
     /// `omega` (energy `omega |offset|^2`; the model-to-scan term).
     #[inline]
     pub fn add_vertex_offset(&mut self, i: usize, offset: DVec3, omega: f64) {
+        if self.row_mode {
+            for axis in 0..3 {
+                self.add_vertex_axis(i, axis, offset[axis], omega);
+            }
+            return;
+        }
         let d = &mut self.diagonal[i];
         d[0] += omega;
         d[3] += omega;
@@ -95,6 +147,18 @@ impl VertexSystem {
     /// given as `offset`, with weight `omega` (energy `omega r^2`; the floor term).
     #[inline]
     pub fn add_vertex_axis(&mut self, i: usize, axis: usize, offset: f64, omega: f64) {
+        if self.row_mode {
+            let mut direction = DVec3::ZERO;
+            direction[axis] = 1.0;
+            self.rows.push(ResidualRow {
+                vertices: [i as u32, 0, 0],
+                coefficients: [1.0, 0.0, 0.0],
+                direction,
+                residual: offset,
+                omega,
+            });
+            return;
+        }
         const DIAGONAL: [usize; 3] = [0, 3, 5];
         self.diagonal[i][DIAGONAL[axis]] += omega;
         self.gradient[i][axis] += offset * omega;
