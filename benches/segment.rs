@@ -7,12 +7,10 @@
 //! the alignment the fitting will provide (the naked body, so loose cloth stands off it more
 //! than it would off a cloth alignment).
 
-use bodyfuse::eval::SegmentationScore;
-use bodyfuse::random::SplitMix;
+use bodyfuse::eval::{vertex_majority_agreement, SegmentationScore};
 use bodyfuse::model::default_model::default_model;
-use bodyfuse::segment::{
-    segment_sequence, Colours, FrameColours, SegmentOptions, Segmentation, UNATTACHED,
-};
+use bodyfuse::random::SplitMix;
+use bodyfuse::segment::{segment_sequence, Colours, FrameColours, SegmentOptions, Segmentation};
 use bodyfuse::synth::{Generator, SynthConfig, SynthFrame};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use glam::DVec3;
@@ -87,19 +85,10 @@ fn report(name: &str, frames: &[SynthFrame], s: &Segmentation) {
     let (mut right, mut total) = (0usize, 0usize);
     for (k, f) in frames.iter().enumerate() {
         score.add(&SegmentationScore::of(&s.point_labels[k], &f.scan.labels));
-        let mut counts = vec![[0u32; 2]; s.vertex_labels[k].len()];
-        for (i, &v) in s.point_vertices[k].iter().enumerate() {
-            let truth = f.scan.labels[i] as usize;
-            if v != UNATTACHED && truth < 2 {
-                counts[v as usize][truth] += 1;
-            }
-        }
-        for (v, c) in counts.iter().enumerate() {
-            if c[0] + c[1] > 0 {
-                total += 1;
-                right += (s.vertex_labels[k][v].is_skin() == (c[0] > c[1])) as usize;
-            }
-        }
+        let (r, t) =
+            vertex_majority_agreement(&s.vertex_labels[k], &s.point_vertices[k], &f.scan.labels);
+        right += r;
+        total += t;
     }
     println!(
         "{name:34} points {:.4}  skin recall {:.4}  skin precision {:.4}  vertices {:.4}  floor as skin {}/{}  outliers as skin {}/{}",

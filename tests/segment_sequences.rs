@@ -6,9 +6,9 @@
 //! ground-truth body of each frame (`SynthFrame::body`, the model's topology) stands in for it.
 //! It is the naked body, so loose cloth stands off it more than it would off a cloth alignment.
 
-use bodyfuse::eval::SegmentationScore;
-use bodyfuse::random::SplitMix;
+use bodyfuse::eval::{vertex_majority_agreement, SegmentationScore};
 use bodyfuse::model::default_model::default_model;
+use bodyfuse::random::SplitMix;
 use bodyfuse::segment::*;
 use bodyfuse::synth::scanner::ScannerConfig;
 use bodyfuse::synth::{Generator, SynthConfig, SynthFrame};
@@ -72,19 +72,10 @@ fn score(frames: &[SynthFrame], s: &Segmentation) -> SegmentationScore {
 fn vertex_accuracy(frames: &[SynthFrame], s: &Segmentation) -> f64 {
     let (mut right, mut total) = (0, 0);
     for (k, f) in frames.iter().enumerate() {
-        let mut counts = vec![[0u32; 2]; s.vertex_labels[k].len()];
-        for (i, &v) in s.point_vertices[k].iter().enumerate() {
-            let truth = f.scan.labels[i] as usize;
-            if v != UNATTACHED && truth < 2 {
-                counts[v as usize][truth] += 1;
-            }
-        }
-        for (v, c) in counts.iter().enumerate() {
-            if c[0] + c[1] > 0 {
-                total += 1;
-                right += (s.vertex_labels[k][v].is_skin() == (c[0] > c[1])) as usize;
-            }
-        }
+        let (r, t) =
+            vertex_majority_agreement(&s.vertex_labels[k], &s.point_vertices[k], &f.scan.labels);
+        right += r;
+        total += t;
     }
     right as f64 / total as f64
 }

@@ -17,7 +17,7 @@ pub mod segmentation;
 pub use metric::{registration_error, ErrorStats};
 pub use poser::{GroundTruthPoser, KnownPoses};
 pub use report::{EvalReport, FrameReport};
-pub use segmentation::SegmentationScore;
+pub use segmentation::{vertex_majority_agreement, SegmentationScore};
 
 use thiserror::Error;
 

@@ -2,7 +2,7 @@
 //! data's codes (0 skin, 1 cloth, 2 floor, 3 outlier: `gt/<stem>.labels.bin`). Floor and
 //! outlier points are expected to come out as cloth (the segmentation's convention).
 
-use crate::segment::Label;
+use crate::segment::{Label, UNATTACHED};
 
 /// Ground-truth codes of the label files.
 const SKIN: u8 = 0;
@@ -106,6 +106,30 @@ fn ratio(a: usize, b: usize) -> f64 {
     } else {
         a as f64 / b as f64
     }
+}
+
+/// Vertex-level agreement of one frame: `(right, counted)` over the alignment vertices that have
+/// skin or cloth points attached (`point_vertices[i]` is point i's vertex or `UNATTACHED`),
+/// where a vertex is right when its label is the majority of its points' true labels.
+pub fn vertex_majority_agreement(
+    vertex_labels: &[Label],
+    point_vertices: &[u32],
+    truth: &[u8],
+) -> (usize, usize) {
+    let mut counts = vec![[0u32; 2]; vertex_labels.len()];
+    for (&v, &t) in point_vertices.iter().zip(truth) {
+        if v != UNATTACHED && (t == SKIN || t == CLOTH) && (v as usize) < counts.len() {
+            counts[v as usize][t as usize] += 1;
+        }
+    }
+    let (mut right, mut counted) = (0, 0);
+    for (label, c) in vertex_labels.iter().zip(&counts) {
+        if c[0] + c[1] > 0 {
+            counted += 1;
+            right += (label.is_skin() == (c[0] > c[1])) as usize;
+        }
+    }
+    (right, counted)
 }
 
 #[cfg(test)]

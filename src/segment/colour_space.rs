@@ -26,18 +26,22 @@ const KAPPA_SLOPE: f64 = 841.0 / 108.0;
 /// `-LAB_GAMUT_LOG_VOLUME` (the colour models' outlier component).
 pub const LAB_GAMUT_LOG_VOLUME: f64 = 13.617;
 
+/// The sRGB transfer curve: an encoded channel value (0..1) in linear light.
+fn decode_srgb(c: f64) -> f64 {
+    if c <= 0.040_45 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
 /// The sRGB transfer curve decoded to linear light for every byte value.
 fn linear_table() -> &'static [f64; 256] {
     static TABLE: OnceLock<[f64; 256]> = OnceLock::new();
     TABLE.get_or_init(|| {
         let mut table = [0.0; 256];
         for (byte, entry) in table.iter_mut().enumerate() {
-            let c = byte as f64 / 255.0;
-            *entry = if c <= 0.040_45 {
-                c / 12.92
-            } else {
-                ((c + 0.055) / 1.055).powf(2.4)
-            };
+            *entry = decode_srgb(byte as f64 / 255.0);
         }
         table
     })
@@ -52,7 +56,12 @@ pub fn srgb_to_linear(rgb: [u8; 3]) -> DVec3 {
 /// An 8-bit sRGB colour in CIELAB: `x` = L* (0..100), `y` = a* (green-red), `z` = b*
 /// (blue-yellow).
 pub fn srgb_to_lab(rgb: [u8; 3]) -> DVec3 {
-    let xyz = SRGB_TO_XYZ * srgb_to_linear(rgb) / WHITE_D65;
+    linear_to_lab(srgb_to_linear(rgb))
+}
+
+/// A linear-light RGB colour (0..1 per channel) in CIELAB.
+fn linear_to_lab(linear: DVec3) -> DVec3 {
+    let xyz = SRGB_TO_XYZ * linear / WHITE_D65;
     let f = |t: f64| {
         if t > EPSILON {
             t.cbrt()
@@ -105,25 +114,7 @@ mod tests {
     fn gamut_volume() {
         // Midpoint rule over the RGB cube of |det d(Lab)/d(rgb)|, with the conversion on
         // continuous values (the same formulas without the byte table).
-        let lab = |rgb: DVec3| {
-            let lin = rgb.to_array().map(|c| {
-                if c <= 0.040_45 {
-                    c / 12.92
-                } else {
-                    ((c + 0.055) / 1.055).powf(2.4)
-                }
-            });
-            let xyz = SRGB_TO_XYZ * DVec3::from_array(lin) / WHITE_D65;
-            let f = |t: f64| {
-                if t > EPSILON {
-                    t.cbrt()
-                } else {
-                    KAPPA_SLOPE * t + 4.0 / 29.0
-                }
-            };
-            let (fx, fy, fz) = (f(xyz.x), f(xyz.y), f(xyz.z));
-            DVec3::new(116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz))
-        };
+        let lab = |rgb: DVec3| linear_to_lab(DVec3::from_array(rgb.to_array().map(decode_srgb)));
         let (n, h) = (24, 1e-5);
         let mut volume = 0.0;
         for i in 0..n * n * n {
