@@ -57,7 +57,8 @@ impl DataPass {
         }
     }
 
-    /// The surface index of the last evaluated body.
+    /// The surface index of the last evaluated body (its normals are current only when the
+    /// scan had cloth points: call `update_normals` on a clone otherwise).
     pub fn surface(&self) -> Option<&SurfaceIndex> {
         self.index.as_ref()
     }
@@ -88,7 +89,7 @@ impl DataPass {
         }
         match &mut self.index {
             Some(index) => {
-                index.set_positions(&self.posed.vertices)?;
+                index.refit_positions(&self.posed.vertices)?;
             }
             None => {
                 let mesh =
@@ -96,7 +97,12 @@ impl DataPass {
                 self.index = Some(SurfaceIndex::new(mesh)?);
             }
         }
-        let index = self.index.as_ref().expect("built above");
+        let index = self.index.as_mut().expect("built above");
+        // Only cloth points take the inside test (Eq. 4), the only reader of the normals.
+        if scan.skin_count() < scan.len() {
+            index.update_normals();
+        }
+        let index = &*index;
         let n = scan.len();
         if self.closest.len() != n {
             self.closest.clear();

@@ -8,8 +8,10 @@ use super::surface_index::SurfaceIndex;
 impl SurfaceIndex {
     /// The normal at a closest point's feature: face normal, edge pseudo-normal (normalised sum
     /// of the faces' normals) or angle-weighted vertex pseudo-normal.
+    ///
+    /// Panics when the normals are stale (after [`SurfaceIndex::refit_positions`]).
     pub fn normal_at(&self, closest: &ClosestPoint) -> DVec3 {
-        self.normals
+        self.normals()
             .at(&self.topology, closest.triangle, closest.feature)
     }
 

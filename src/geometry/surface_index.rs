@@ -22,6 +22,8 @@ pub struct SurfaceIndex {
     pub(super) mesh: TriMesh,
     pub(super) topology: MeshTopology,
     pub(super) normals: PseudoNormals,
+    /// Whether `normals` match the current positions (see [`SurfaceIndex::refit_positions`]).
+    pub(super) normals_current: bool,
     pub(super) bvh: Bvh,
     /// Triangle index held by each BVH slot.
     pub(super) slot_triangle: Vec<u32>,
@@ -54,6 +56,7 @@ impl SurfaceIndex {
             mesh,
             topology,
             normals,
+            normals_current: true,
             bvh,
             slot_triangle: Vec::new(),
             slot_corners: Vec::new(),
@@ -76,8 +79,19 @@ impl SurfaceIndex {
     }
 
     /// Face normals and edge/vertex pseudo-normals at the current positions.
+    ///
+    /// Panics after [`SurfaceIndex::refit_positions`] until [`SurfaceIndex::update_normals`].
     pub fn normals(&self) -> &PseudoNormals {
+        assert!(
+            self.normals_current,
+            "normals are stale: call update_normals after refit_positions"
+        );
         &self.normals
+    }
+
+    /// Whether the normals match the current positions.
+    pub fn normals_current(&self) -> bool {
+        self.normals_current
     }
 
     /// The triangle BVH.
@@ -88,8 +102,26 @@ impl SurfaceIndex {
     /// Moves the vertices (same count), refits the BVH and recomputes the normals; rebuilds the
     /// BVH when the refitted tree has degraded past [`BvhOptions::rebuild_cost_ratio`].
     pub fn set_positions(&mut self, positions: &[DVec3]) -> Result<BvhUpdate, GeometryError> {
+        let update = self.refit_positions(positions)?;
+        self.update_normals();
+        Ok(update)
+    }
+
+    /// Recomputes the normals if the vertices moved since they were last computed.
+    pub fn update_normals(&mut self) {
+        if !self.normals_current {
+            self.normals.update(&self.mesh, &self.topology);
+            self.normals_current = true;
+        }
+    }
+
+    /// Like [`SurfaceIndex::set_positions`] but leaves the normals stale (closest points only):
+    /// the inside test and [`SurfaceIndex::normals`] need [`SurfaceIndex::update_normals`]
+    /// first. The angle-weighted vertex normals are the refit's most expensive part, and
+    /// queries with closest points only (skin points, Eq. 3) do not read them.
+    pub fn refit_positions(&mut self, positions: &[DVec3]) -> Result<BvhUpdate, GeometryError> {
         self.mesh.set_positions(positions)?;
-        self.normals.update(&self.mesh, &self.topology);
+        self.normals_current = false;
         self.copy_corners();
         let bvh = &self.bvh;
         let corners = &self.slot_corners;
@@ -110,6 +142,7 @@ impl SurfaceIndex {
     pub fn set_positions_and_rebuild(&mut self, positions: &[DVec3]) -> Result<(), GeometryError> {
         self.mesh.set_positions(positions)?;
         self.normals.update(&self.mesh, &self.topology);
+        self.normals_current = true;
         self.bvh.rebuild(&triangle_boxes(&self.mesh));
         self.reorder_slots();
         Ok(())
