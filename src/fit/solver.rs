@@ -155,8 +155,12 @@ impl Workspace {
             return Ok(k);
         }
         let equations = NormalEquations::new(model, self.topology(model)?, free);
-        let cholesky =
-            SparseCholesky::new(equations.len(), &equations.col_ptr, &equations.row_idx)?;
+        let cholesky = SparseCholesky::with_blocks(
+            equations.len(),
+            &equations.col_ptr,
+            &equations.row_idx,
+            &equations.block_starts(),
+        )?;
         self.systems.push(CachedSystem {
             equations,
             cholesky,
