@@ -7,7 +7,7 @@
 
 use super::NormalEquations;
 use crate::fit::vertex_system::ResidualRow;
-use crate::model::{BodyJacobian, BodyModel, PosedBody};
+use crate::model::{BodyJacobian, BodyModel, JointMask, PosedBody};
 use glam::DVec3;
 
 impl NormalEquations {
@@ -45,8 +45,11 @@ impl NormalEquations {
                 }
             }
         }
-        let mut cols = [0u16; 256];
-        let mut j = vec![0.0; p];
+        // Rows come in scan order (spatially sorted), so consecutive rows mostly share their
+        // columns: their products are summed in a compact block over those columns (contiguous,
+        // vectorisable) that is added to the dense block when the columns change.
+        let mut block = CompactBlock::default();
+        let mut j = Vec::with_capacity(p);
         for row in rows {
             // The row's columns: its vertices' free pose joints, then shape and translation.
             let mut mask = 0;
@@ -56,46 +59,89 @@ impl NormalEquations {
                 }
             }
             mask &= free_pose;
-            let mut nc = 0;
-            let mut bits = mask;
-            while bits != 0 {
-                let joint = bits.trailing_zeros() as usize;
-                bits &= bits - 1;
-                for col in 3 * joint..3 * joint + 3 {
-                    cols[nc] = col as u16;
-                    nc += 1;
-                }
+            if block.mask != Some(mask) {
+                block.flush_into(&mut self.dense, &mut self.dense_gradient, p);
+                block.start(mask, shape_start, p);
             }
-            for col in shape_start..p {
-                cols[nc] = col as u16;
-                nc += 1;
-            }
-            let cols = &cols[..nc];
-            for &col in cols {
-                j[col as usize] = 0.0;
-            }
+            let cols = &block.cols;
+            j.clear();
+            j.resize(cols.len(), 0.0);
             for (&v, &c) in row.vertices.iter().zip(&row.coefficients) {
                 if c == 0.0 {
                     continue;
                 }
                 let d = &self.jacobians[v as usize * p..(v as usize + 1) * p];
                 let n = row.direction * c;
-                for &col in cols {
-                    j[col as usize] += n.dot(d[col as usize]);
+                for (jq, &col) in j.iter_mut().zip(cols) {
+                    *jq += n.dot(d[col as usize]);
                 }
             }
-            let (w, wr) = (row.omega, row.omega * row.residual);
-            for (q, &a) in cols.iter().enumerate() {
-                let a = a as usize;
-                let ja = w * j[a];
-                self.dense_gradient[a] += wr * j[a];
-                let line = &mut self.dense[a * p..(a + 1) * p];
-                // Columns are ascending, so the lower triangle is `cols[..=q]`.
-                for &b in &cols[..=q] {
-                    line[b as usize] += ja * j[b as usize];
-                }
+            block.add_row(&j, row.omega, row.omega * row.residual);
+        }
+        block.flush_into(&mut self.dense, &mut self.dense_gradient, p);
+        self.copy_dense();
+    }
+}
+
+/// `sum omega J^T J` and `sum omega r J` of consecutive rows with the same columns, in compact
+/// form (lower triangle, row-major over the block's columns).
+#[derive(Default)]
+struct CompactBlock {
+    /// The pose-joint mask the columns come from (`None` before the first row).
+    mask: Option<JointMask>,
+    /// The global columns, ascending.
+    cols: Vec<u16>,
+    hessian: Vec<f64>,
+    gradient: Vec<f64>,
+}
+
+impl CompactBlock {
+    /// Starts an empty block over the columns of `mask`'s joints, then `shape_start..p`.
+    fn start(&mut self, mask: JointMask, shape_start: usize, p: usize) {
+        self.mask = Some(mask);
+        self.cols.clear();
+        let mut bits = mask;
+        while bits != 0 {
+            let joint = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            self.cols
+                .extend((3 * joint..3 * joint + 3).map(|c| c as u16));
+        }
+        self.cols.extend((shape_start..p).map(|c| c as u16));
+        let nc = self.cols.len();
+        self.hessian.clear();
+        self.hessian.resize(nc * nc, 0.0);
+        self.gradient.clear();
+        self.gradient.resize(nc, 0.0);
+    }
+
+    /// Adds one row `j` (over the block's columns) with weight `w` and `wr = w r`.
+    #[inline]
+    fn add_row(&mut self, j: &[f64], w: f64, wr: f64) {
+        let nc = j.len();
+        for (q, &jq) in j.iter().enumerate() {
+            let ja = w * jq;
+            self.gradient[q] += wr * jq;
+            let line = &mut self.hessian[q * nc..q * nc + q + 1];
+            for (h, &jb) in line.iter_mut().zip(&j[..=q]) {
+                *h += ja * jb;
             }
         }
-        self.copy_dense();
+    }
+
+    /// Adds the block into the dense `p x p` block (lower part) and gradient.
+    fn flush_into(&mut self, dense: &mut [f64], dense_gradient: &mut [f64], p: usize) {
+        if self.mask.is_none() {
+            return;
+        }
+        let nc = self.cols.len();
+        for (q, &a) in self.cols.iter().enumerate() {
+            let a = a as usize;
+            dense_gradient[a] += self.gradient[q];
+            let line = &mut dense[a * p..(a + 1) * p];
+            for (&b, &h) in self.cols[..=q].iter().zip(&self.hessian[q * nc..]) {
+                line[b as usize] += h;
+            }
+        }
     }
 }
