@@ -10,6 +10,14 @@ use bodyfuse::synth::{Generator, SynthConfig};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use glam::DMat3;
 
+/// This thread's CPU time in seconds where the system reports it (Linux: scheduler statistics,
+/// nanoseconds on CPU), so that figures on a shared machine are not inflated by waiting.
+fn thread_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = stat.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
+}
+
 fn bench(c: &mut Criterion) {
     let model = default_model();
     let config = SynthConfig {
@@ -30,8 +38,10 @@ fn bench(c: &mut Criterion) {
     let options = SingleFrameOptions::default();
 
     let watch = std::time::Instant::now();
+    let cpu = thread_cpu_seconds();
     let fit = fit_single_frame(model, &scan, &options, &mut NoProgress).unwrap();
     let total = watch.elapsed().as_secs_f64();
+    let cpu = cpu.zip(thread_cpu_seconds()).map(|(a, b)| b - a);
     let rms = (fit
         .posed
         .iter()
@@ -41,8 +51,9 @@ fn bench(c: &mut Criterion) {
         / body.len() as f64)
         .sqrt();
     eprintln!(
-        "single-frame fit of {} points: {total:.2} s, posed vertex RMS {:.2} mm",
+        "single-frame fit of {} points: {total:.2} s{}, posed vertex RMS {:.2} mm",
         scan.len(),
+        cpu.map_or(String::new(), |c| format!(" ({c:.2} s on the CPU)")),
         rms * 1e3
     );
     for stage in &fit.stages {
