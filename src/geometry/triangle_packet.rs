@@ -181,13 +181,15 @@ fn bounding_disc(triangles: &[[DVec3; 3]]) -> (Vec3, Vec3, f32, f32) {
     let centre = corners.iter().sum::<DVec3>() / corners.len() as f64;
     let normal: DVec3 = triangles.iter().map(|[a, b, c]| (b - a).cross(c - a)).sum();
     let axis = normal.try_normalize().unwrap_or(DVec3::Z);
-    let (mut radius, mut half_height) = (0.0f64, 0.0f64);
+    // sqrt is monotonic and correctly rounded: the largest root is the root of the largest.
+    let (mut radius2, mut half_height) = (0.0f64, 0.0f64);
     for &p in corners {
         let v = p - centre;
         let along = v.dot(axis);
         half_height = half_height.max(along.abs());
-        radius = radius.max((v.length_squared() - along * along).max(0.0).sqrt());
+        radius2 = radius2.max(v.length_squared() - along * along);
     }
+    let radius = radius2.sqrt();
     // Pad by the f32 rounding of the corners, the centre and the query (relative 1e-6 of the
     // coordinates), so the bound stays below the true distance.
     let pad = 1e-6 * (centre.abs().max_element() + radius + half_height) + 1e-30;
