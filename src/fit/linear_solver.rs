@@ -2,11 +2,9 @@
 //! factorisation (AMD ordering, elimination tree, supernodes) is done once per pattern, the
 //! numeric one every iteration into reused buffers.
 
-use super::block_ordering::block_amd;
 use super::error::FitError;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
-use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
     SymmetricOrdering,
@@ -33,37 +31,13 @@ impl std::fmt::Debug for SparseCholesky {
 }
 
 impl SparseCholesky {
-    /// Analyses the lower-triangle CSC pattern of an `n x n` symmetric matrix (AMD ordering).
+    /// Analyses the lower-triangle CSC pattern of an `n x n` symmetric matrix.
     pub fn new(n: usize, col_ptr: &[usize], row_idx: &[usize]) -> Result<Self, FitError> {
-        Self::analyse(n, col_ptr, row_idx, SymmetricOrdering::Amd)
-    }
-
-    /// Like [`SparseCholesky::new`], ordered on the graph of the unknowns' blocks
-    /// (`block_starts`: ascending, from 0, ending at `n`; see [`block_amd`]): the same
-    /// factorisation of a matrix whose blocks share their pattern, for a fraction of the
-    /// analysis time.
-    pub fn with_blocks(
-        n: usize,
-        col_ptr: &[usize],
-        row_idx: &[usize],
-        block_starts: &[usize],
-    ) -> Result<Self, FitError> {
-        let (perm, inv) = block_amd(col_ptr, row_idx, block_starts)?;
-        let ordering = SymmetricOrdering::Custom(PermRef::new_checked(&perm, &inv, n));
-        Self::analyse(n, col_ptr, row_idx, ordering)
-    }
-
-    fn analyse(
-        n: usize,
-        col_ptr: &[usize],
-        row_idx: &[usize],
-        ordering: SymmetricOrdering<'_, usize>,
-    ) -> Result<Self, FitError> {
         let pattern = SymbolicSparseColMatRef::new_checked(n, n, col_ptr, None, row_idx);
         let symbolic = factorize_symbolic_cholesky(
             pattern,
             Side::Lower,
-            ordering,
+            SymmetricOrdering::Amd,
             CholeskySymbolicParams::default(),
         )
         .map_err(|e| FitError::LinearSolve(format!("symbolic factorisation: {e:?}")))?;

@@ -9,11 +9,10 @@
 //! [`model_to_scan_term`]; the point terms share [`point_term`]), the data pass
 //! ([`correspondences`]), the posed-vertex system ([`vertex_system`]), the unknowns
 //! ([`variables`]), the normal equations ([`normal_equations`]), the sparse Cholesky
-//! ([`linear_solver`], ordered on the vertex blocks by [`block_ordering`]), the iteration ([`solver`]), the initialisation ([`init`]), the public
+//! ([`linear_solver`]), the iteration ([`solver`]), the initialisation ([`init`]), the public
 //! entry ([`single_frame`]) and [`progress`].
 //! `docs/fitting.md` gives the normalisation, the scales and the measured figures.
 
-pub mod block_ordering;
 pub mod correspondences;
 pub mod coupling_term;
 pub mod energy;

@@ -164,13 +164,6 @@ impl NormalEquations {
         self.layout.is_empty()
     }
 
-    /// The unknowns' blocks for the ordering: one per vertex of T_Est (its x, y, z), one per
-    /// global unknown; ascending starts ending at [`Self::len`].
-    pub fn block_starts(&self) -> Vec<usize> {
-        let nt = self.layout.n_template;
-        (0..nt).step_by(3).chain(nt..=self.len()).collect()
-    }
-
     /// Position of the diagonal entry of column `c` in [`Self::values`].
     pub fn diagonal_position(&self, c: usize) -> usize {
         self.col_ptr[c]

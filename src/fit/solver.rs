@@ -155,12 +155,8 @@ impl Workspace {
             return Ok(k);
         }
         let equations = NormalEquations::new(model, self.topology(model)?, free);
-        let cholesky = SparseCholesky::with_blocks(
-            equations.len(),
-            &equations.col_ptr,
-            &equations.row_idx,
-            &equations.block_starts(),
-        )?;
+        let cholesky =
+            SparseCholesky::new(equations.len(), &equations.col_ptr, &equations.row_idx)?;
         self.systems.push(CachedSystem {
             equations,
             cholesky,
