@@ -12,6 +12,7 @@ pub mod geometry;
 pub mod io;
 pub mod model;
 pub mod output;
+pub mod pipeline;
 pub mod preview;
 pub mod synth;
 

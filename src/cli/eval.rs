@@ -176,7 +176,8 @@ fn result_scale(results: &[(PathBuf, PlyMesh)], units: Choice<Units>) -> Result<
 
 /// Per-frame joints (mm) of the result, from `result.json` when it has them: `frames[k].joints`
 /// (in the meshes' units), or `beta` with `frames[k].pose` (or `theta`) and `translation`
-/// (metres, or the file's `units`) posed with the default model. `None` without a result.json.
+/// (metres, or the file's `translation_units` or `units`) posed with the default model. `None`
+/// without a result.json.
 fn result_joints(dir: &Path, truth: &Truth, scale: f64) -> Result<Option<Vec<Vec<DVec3>>>, String> {
     let path = dir.join("result.json");
     let Ok(text) = std::fs::read_to_string(&path) else {
@@ -202,7 +203,11 @@ fn result_joints(dir: &Path, truth: &Truth, scale: f64) -> Result<Option<Vec<Vec
             })
             .collect()
     };
-    let translation_scale = match doc.get("units").and_then(Value::as_str) {
+    let translation_units = doc
+        .get("translation_units")
+        .or_else(|| frames.first().and_then(|f| f.get("translation_units")))
+        .or_else(|| doc.get("units"));
+    let translation_scale = match translation_units.and_then(Value::as_str) {
         Some("mm") => 1.0,
         Some("cm") => 10.0,
         _ => 1000.0,

@@ -1,6 +1,8 @@
 //! Command-line parsing and dispatch to one module per subcommand.
 
+mod demo;
 mod eval;
+mod fit;
 mod info;
 mod model;
 mod synth;
@@ -25,8 +27,12 @@ enum Command {
     Model(model::ModelCommand),
     /// Write a synthetic clothed scan sequence with its ground truth (naked body, parameters, labels).
     Synth(synth::SynthArgs),
+    /// Fit a scan sequence: fusion shape, per-frame poses and detailed bodies (BUFF, section 4).
+    Fit(fit::FitArgs),
     /// The paper's registration error of a fit result against a synthetic ground truth.
     Eval(eval::EvalArgs),
+    /// Synthesise a sequence, fit it and evaluate the result (the embedded defaults).
+    Demo(demo::DemoArgs),
 }
 
 /// Parses the command line and runs the subcommand; the exit status says whether all went well.
@@ -35,7 +41,9 @@ pub fn run() -> ExitCode {
         Command::Info(args) => info::run(args),
         Command::Model(command) => report(model::run(&command)),
         Command::Synth(args) => report(synth::run(&args)),
+        Command::Fit(args) => report(fit::run(&args)),
         Command::Eval(args) => report(eval::run(&args)),
+        Command::Demo(args) => report(demo::run(&args)),
     }
 }
 

@@ -120,6 +120,10 @@ pub struct Objective<'a> {
     pub coupling_weights: Option<&'a [f64]>,
     /// How data terms are normalised.
     pub normalisation: DataNormalisation,
+    /// Weight, relative to lambda_cpl, of a vertex anchor added to E_cpl:
+    /// `sum_i w_i^2 |T_Est,i - T_target,i|^2`. It fixes the template's position relative to the
+    /// joints, which the edges of Eq. 5 leave free; 0 (the default) is the paper's edge-only term.
+    pub anchor: f64,
 }
 
 impl Default for Objective<'_> {
@@ -130,6 +134,7 @@ impl Default for Objective<'_> {
             coupling: CouplingTarget::Model,
             coupling_weights: None,
             normalisation: DataNormalisation::default(),
+            anchor: 0.0,
         }
     }
 }

@@ -106,7 +106,7 @@ pub struct Workspace {
     topology: Option<MeshTopology>,
     system: VertexSystem,
     systems: Vec<CachedSystem>,
-    coupling: Option<(f64, Vec<f64>, Coupling)>,
+    coupling: Option<([f64; 2], Vec<f64>, Coupling)>,
     scan_key: (usize, usize),
     vectors: Vectors,
 }
@@ -160,7 +160,7 @@ impl Workspace {
     }
 
     fn coupling(&mut self, model: &BodyModel, objective: &Objective) -> Result<(), FitError> {
-        let lambda = objective.weights.coupling;
+        let lambda = [objective.weights.coupling, objective.anchor];
         let w = objective.coupling_weights.unwrap_or(&model.data().coupling);
         if w.len() != model.n_vertices() {
             return Err(FitError::Invalid(format!(
@@ -175,7 +175,7 @@ impl Workspace {
         };
         if fresh {
             let edges = self.topology(model)?.edges().to_vec();
-            let c = Coupling::new(model, &edges, w, lambda);
+            let c = Coupling::new(model, &edges, w, lambda[0], lambda[1]);
             self.coupling = Some((lambda, w.to_vec(), c));
         }
         Ok(())

@@ -1,0 +1,320 @@
+//! Accuracy and speed of the sequence pipeline (section 4) on synthetic sequences with ground
+//! truth, the paper's Table 1 for this project: per outfit x motion, the registration error
+//! (section 6.2, mm) of single-frame fits (4.1), a model-only baseline (shape and pose
+//! parameters only, per frame), the fusion shape (Eq. 7) and the detailed shapes (Eq. 8), with
+//! skin/cloth labels ("GT labels": the synthetic ground truth, standing in for the colour
+//! segmentation) and without (all cloth); plus seconds per stage and peak memory.
+//!
+//! `cargo bench --bench accuracy -- [--quick] [--outfits a,b] [--motions a,b] [--frames N]
+//! [--points P] [--threads N] [--seed S] [--no-single] [--json PATH]`
+//! Defaults: every outfit and motion, 30 frames of 150,000 points, one thread. `--quick`:
+//! soccer and shortlong, hips, 8 frames of 30,000 points. The table goes to stdout, the JSON to
+//! `$CARGO_TARGET_DIR/accuracy.json` (or `target/`).
+
+#[path = "../tests/pipeline_common/mod.rs"]
+mod common;
+
+use bodyfuse::fit::{fit_single_frame, FitScan, NoProgress, PointLabel, SingleFrameOptions};
+use bodyfuse::model::default_model::default_model;
+use bodyfuse::model::{BodyModel, PosedBody};
+use bodyfuse::pipeline::parallel::for_each_frame;
+use bodyfuse::pipeline::{
+    fit_sequence_with, prepare_input, AllCloth, NoPipelineProgress, PipelineOptions,
+    SequenceResult, StageTimings,
+};
+use bodyfuse::synth::motion::MOTIONS;
+use bodyfuse::synth::outfit::OUTFITS;
+use common::{error_mm, score, synthetic, Synthetic};
+use serde_json::json;
+use std::time::Instant;
+
+struct Args {
+    outfits: Vec<String>,
+    motions: Vec<String>,
+    frames: usize,
+    points: usize,
+    threads: usize,
+    seed: u64,
+    single: bool,
+    json: std::path::PathBuf,
+}
+
+fn parse_args() -> Args {
+    let target = std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into());
+    let mut a = Args {
+        outfits: OUTFITS.iter().map(|s| s.to_string()).collect(),
+        motions: MOTIONS.iter().map(|s| s.to_string()).collect(),
+        frames: 30,
+        points: 150_000,
+        threads: 1,
+        seed: 0,
+        single: true,
+        json: std::path::Path::new(&target).join("accuracy.json"),
+    };
+    let list = |s: String| s.split(',').map(|x| x.trim().to_string()).collect();
+    let mut it = std::env::args().skip(1);
+    while let Some(arg) = it.next() {
+        let mut value = || it.next().unwrap_or_else(|| panic!("{arg} needs a value"));
+        match arg.as_str() {
+            "--bench" => {}
+            "--quick" => {
+                a.outfits = vec!["soccer".into(), "shortlong".into()];
+                a.motions = vec!["hips".into()];
+                a.frames = 8;
+                a.points = 30_000;
+            }
+            "--outfits" => a.outfits = list(value()),
+            "--motions" => a.motions = list(value()),
+            "--frames" => a.frames = value().parse().expect("--frames N"),
+            "--points" => a.points = value().parse().expect("--points P"),
+            "--threads" => a.threads = value().parse().expect("--threads N"),
+            "--seed" => a.seed = value().parse().expect("--seed S"),
+            "--no-single" => a.single = false,
+            "--json" => a.json = value().into(),
+            other => panic!("unknown argument {other}"),
+        }
+    }
+    a
+}
+
+/// Per frame: the single-frame fit's error and its model-only stage's error (mm).
+fn single_frames(model: &BodyModel, truth: &Synthetic) -> Vec<(f64, f64)> {
+    let input = prepare_input(
+        truth.sequence(),
+        bodyfuse::io::convention::Choice::Auto,
+        bodyfuse::io::convention::Choice::Auto,
+    )
+    .expect("synthetic input");
+    let options = SingleFrameOptions::default();
+    for_each_frame(input.frames.len(), &mut NoPipelineProgress, |k, _| {
+        let f = &truth.frames[k];
+        let labels: Vec<PointLabel> = f
+            .labels
+            .iter()
+            .map(|&l| {
+                if l == 0 {
+                    PointLabel::Skin
+                } else {
+                    PointLabel::Cloth
+                }
+            })
+            .collect();
+        let scan = FitScan::new(&input.frames[k].points, Some(&labels)).expect("scan");
+        match fit_single_frame(model, &scan, &options, &mut NoProgress) {
+            Ok(fit) => {
+                let m = &fit.model_only;
+                let model_only = PosedBody::new(model, m.template_ref(), &m.beta, &m.pose).vertices;
+                (
+                    error_mm(model, &fit.posed, &f.body),
+                    error_mm(model, &model_only, &f.body),
+                )
+            }
+            Err(e) => {
+                eprintln!("  single-frame fit of {} failed: {e}", f.stem);
+                (f64::NAN, f64::NAN)
+            }
+        }
+    })
+    .expect("not cancelled")
+}
+
+fn mean(v: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = v.filter(|x| x.is_finite()).fold((0.0, 0), |(s, n), x| (s + x, n + 1));
+    if n == 0 {
+        f64::NAN
+    } else {
+        s / n as f64
+    }
+}
+
+fn timings_json(t: &StageTimings, frames: usize) -> serde_json::Value {
+    let n = frames.max(1) as f64;
+    json!({
+        "input_s": t.input, "alignment_s": t.alignment, "alignment_per_frame_s": t.alignment / n,
+        "segmentation_s": t.segmentation, "fusion_scan_s": t.fusion_scan,
+        "fusion_shape_s": t.fusion_shape, "tracking_s": t.tracking,
+        "tracking_per_frame_s": t.tracking / n, "total_s": t.total,
+    })
+}
+
+fn peak_memory_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+fn run_pipeline(
+    model: &BodyModel,
+    truth: &Synthetic,
+    all_cloth: bool,
+) -> (SequenceResult, common::Scores) {
+    let options = PipelineOptions::default();
+    let result = if all_cloth {
+        let mut seg = AllCloth {
+            reason: "requested".into(),
+        };
+        fit_sequence_with(model, truth.sequence(), &options, &mut seg, &mut NoPipelineProgress)
+    } else {
+        let mut seg = truth.labels();
+        fit_sequence_with(model, truth.sequence(), &options, &mut seg, &mut NoPipelineProgress)
+    }
+    .expect("the pipeline fits a synthetic sequence");
+    let s = score(model, &result, truth);
+    (result, s)
+}
+
+fn main() {
+    let args = parse_args();
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads)
+        .build_global()
+        .expect("thread pool");
+    let model = default_model();
+    let started = Instant::now();
+    let mut rows = Vec::new();
+    eprintln!(
+        "accuracy: {} outfits x {} motions, {} frames of {} points, {} thread(s)",
+        args.outfits.len(),
+        args.motions.len(),
+        args.frames,
+        args.points,
+        args.threads
+    );
+    for outfit in &args.outfits {
+        for motion in &args.motions {
+            let t = Instant::now();
+            let truth = synthetic(model, outfit, motion, args.frames, args.points, args.seed);
+            let synth_s = t.elapsed().as_secs_f64();
+            eprintln!("{outfit}/{motion}: synthesised in {synth_s:.1} s");
+            let (gt_result, gt) = run_pipeline(model, &truth, false);
+            eprintln!(
+                "  GT labels: fusion {:.2} mm, detailed {:.2} mm ({:.0} s)",
+                gt.fusion_mm, gt.detailed_mm, gt_result.timings.total
+            );
+            let (cloth_result, cloth) = run_pipeline(model, &truth, true);
+            eprintln!(
+                "  all cloth: fusion {:.2} mm, detailed {:.2} mm ({:.0} s)",
+                cloth.fusion_mm, cloth.detailed_mm, cloth_result.timings.total
+            );
+            let (single, model_only) = if args.single {
+                let t = Instant::now();
+                let s = single_frames(model, &truth);
+                let r = (mean(s.iter().map(|x| x.0)), mean(s.iter().map(|x| x.1)));
+                eprintln!(
+                    "  single-frame {:.2} mm, model-only {:.2} mm ({:.0} s)",
+                    r.0,
+                    r.1,
+                    t.elapsed().as_secs_f64()
+                );
+                r
+            } else {
+                (f64::NAN, f64::NAN)
+            };
+            let fitted = gt_result.fitted().count();
+            rows.push(json!({
+                "outfit": outfit, "motion": motion, "frames": args.frames, "points": args.points,
+                "fitted_frames": fitted,
+                "skipped_frames": args.frames - fitted,
+                "single_frame_mm": single, "model_only_mm": model_only,
+                "gt_labels": {"fusion_mm": gt.fusion_mm, "detailed_mm": gt.detailed_mm,
+                    "skin_fraction": gt_result.skin_fraction,
+                    "per_frame_mm": gt.frames.iter().map(|f| f.1).collect::<Vec<_>>(),
+                    "timings": timings_json(&gt_result.timings, fitted),
+                    "warnings": gt_result.warnings},
+                "all_cloth": {"fusion_mm": cloth.fusion_mm, "detailed_mm": cloth.detailed_mm,
+                    "per_frame_mm": cloth.frames.iter().map(|f| f.1).collect::<Vec<_>>(),
+                    "timings": timings_json(&cloth_result.timings, cloth_result.fitted().count()),
+                    "warnings": cloth_result.warnings},
+                "synth_s": synth_s,
+            }));
+        }
+    }
+    let table = render_table(&rows);
+    print!("{table}");
+    let report = json!({
+        "benchmark": "bodyfuse accuracy (synthetic sequences, paper section 6.2 metric)",
+        "frames": args.frames, "points": args.points, "threads": args.threads, "seed": args.seed,
+        "rows": rows, "table": table,
+        "wall_s": started.elapsed().as_secs_f64(),
+        "peak_memory_mb": peak_memory_mb(),
+    });
+    if let Some(dir) = args.json.parent() {
+        let _ = std::fs::create_dir_all(dir);
+    }
+    std::fs::write(&args.json, serde_json::to_string_pretty(&report).unwrap())
+        .expect("write the JSON report");
+    eprintln!(
+        "wrote {} ({:.0} s, peak memory {:.0} MB)",
+        args.json.display(),
+        started.elapsed().as_secs_f64(),
+        peak_memory_mb().unwrap_or(f64::NAN)
+    );
+}
+
+/// Table 1 of the paper, for these sequences: errors in mm, then seconds per stage.
+fn render_table(rows: &[serde_json::Value]) -> String {
+    use std::fmt::Write;
+    let f = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NAN);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:<28} {:>8} {:>8} | {:>8} {:>8} | {:>8} {:>8} | {:>6} {:>7} {:>6} {:>6}",
+        "registration error (mm)",
+        "single",
+        "model",
+        "fusion",
+        "detail",
+        "fusion",
+        "detail",
+        "align",
+        "fusion",
+        "track",
+        "total"
+    );
+    let _ = writeln!(
+        s,
+        "{:<28} {:>8} {:>8} | {:>17} | {:>17} | {:>29}",
+        "outfit / motion", "frame", "only", "GT labels", "all cloth", "seconds (GT labels run)"
+    );
+    let mut sums = std::collections::BTreeMap::<String, Vec<[f64; 6]>>::new();
+    for r in rows {
+        let g = &r["gt_labels"];
+        let c = &r["all_cloth"];
+        let t = &g["timings"];
+        let v = [
+            f(&r["single_frame_mm"]),
+            f(&r["model_only_mm"]),
+            f(&g["fusion_mm"]),
+            f(&g["detailed_mm"]),
+            f(&c["fusion_mm"]),
+            f(&c["detailed_mm"]),
+        ];
+        let _ = writeln!(
+            s,
+            "{:<28} {:>8.2} {:>8.2} | {:>8.2} {:>8.2} | {:>8.2} {:>8.2} | {:>6.2} {:>7.1} {:>6.2} {:>6.0}",
+            format!("{} / {}", r["outfit"].as_str().unwrap_or(""), r["motion"].as_str().unwrap_or("")),
+            v[0], v[1], v[2], v[3], v[4], v[5],
+            f(&t["alignment_per_frame_s"]), f(&t["fusion_shape_s"]),
+            f(&t["tracking_per_frame_s"]), f(&t["total_s"])
+        );
+        sums.entry(r["outfit"].as_str().unwrap_or("").to_string())
+            .or_default()
+            .push(v);
+    }
+    for (outfit, vs) in &sums {
+        let m = |i: usize| mean(vs.iter().map(|v| v[i]));
+        let _ = writeln!(
+            s,
+            "{:<28} {:>8.2} {:>8.2} | {:>8.2} {:>8.2} | {:>8.2} {:>8.2} |",
+            format!("{outfit}: average"),
+            m(0),
+            m(1),
+            m(2),
+            m(3),
+            m(4),
+            m(5)
+        );
+    }
+    s
+}

@@ -1,0 +1,341 @@
+//! Cloth alignment (section 4.2): every frame registered with the single-frame objective and
+//! every scan point treated as skin (no cloth term), frames in sequence order, each starting from
+//! the previous frame's result (the first from the automatic initialisation and a model-only
+//! fit). The alignment's free-form template is `T_cloth^k`, already in the canonical pose (the
+//! solver optimises the unposed template), and its pose is `theta_k`. Pose and template are
+//! optimised in alternation (see [`alternate`]) so that every frame's template stays anchored to
+//! the model's joints and the fusion scan is sharp.
+//!
+//! Recovery: a frame whose fit fails or does not explain its scan (median point distance over
+//! [`AlignmentOptions::max_median_distance`](super::AlignmentOptions)) is fitted again from the
+//! automatic initialisation; if that fails too it is skipped with a warning and the next frame
+//! starts from the last good one, so one bad frame cannot poison the rest.
+
+use super::error::PipelineError;
+use super::input::InputFrame;
+use super::options::PipelineOptions;
+use super::progress::{EventSink, FitRelay, PipelineEvent, PipelineStage};
+use crate::fit::progress::Stopwatch;
+use crate::fit::{
+    initialise, minimize, Energies, FitError, FitScan, FitStage, FitState, FreeVariables,
+    InitOptions, Objective, Problem, SolverOptions, Workspace,
+};
+use crate::geometry::{SurfaceIndex, TriMesh};
+use crate::model::{BodyModel, PosedBody};
+use glam::DVec3;
+
+/// How a frame's alignment was started.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AlignmentStart {
+    /// From the automatic initialisation (the first frame).
+    Initialised,
+    /// From the previous aligned frame.
+    Previous,
+    /// From the automatic initialisation after the start from the previous frame failed.
+    Reinitialised,
+}
+
+impl AlignmentStart {
+    /// A short name for reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            AlignmentStart::Initialised => "initialised",
+            AlignmentStart::Previous => "previous",
+            AlignmentStart::Reinitialised => "reinitialised",
+        }
+    }
+}
+
+/// One frame's cloth alignment.
+#[derive(Clone, Debug)]
+pub struct FrameAlignment {
+    /// `T_cloth^k` (the free-form template, canonical pose), beta, `theta_k`, translation.
+    pub state: FitState,
+    /// The posed alignment `M(T_cloth^k, theta_k)` (internal frame).
+    pub posed: Vec<DVec3>,
+    /// Final energies per term.
+    pub energies: Energies,
+    /// Median distance of the scan's points to the aligned surface (metres).
+    pub median_distance: f64,
+    /// How it was started.
+    pub start: AlignmentStart,
+    /// Solver iterations over all its steps.
+    pub iterations: usize,
+    /// Seconds it took.
+    pub seconds: f64,
+}
+
+/// The name the alignment's solver steps report.
+pub const ALIGNMENT_STEP: FitStage = FitStage::Custom("alignment");
+
+/// Aligns every frame in order. Per frame: the alignment, or why the frame was skipped. Fails
+/// only when cancelled.
+pub fn align_sequence(
+    model: &BodyModel,
+    frames: &[InputFrame],
+    options: &PipelineOptions,
+    sink: &mut EventSink,
+) -> Result<Vec<Result<FrameAlignment, String>>, PipelineError> {
+    let mut ws = Workspace::new();
+    let mut last: Option<FitState> = None;
+    let mut out = Vec::with_capacity(frames.len());
+    for (k, frame) in frames.iter().enumerate() {
+        if sink(PipelineEvent::FrameStarted {
+            stage: PipelineStage::Alignment,
+            frame: k,
+            name: frame.stem.clone(),
+        })
+        .is_break()
+        {
+            return Err(PipelineError::Cancelled);
+        }
+        let mut relay = FitRelay::new(PipelineStage::Alignment, Some(k), sink);
+        let result = align_frame(model, frame, last.as_ref(), options, &mut ws, &mut relay);
+        if relay.cancelled {
+            return Err(PipelineError::Cancelled);
+        }
+        let flow = match &result {
+            Ok(a) => {
+                last = Some(a.state.clone());
+                relay.send(PipelineEvent::FrameFinished {
+                    stage: PipelineStage::Alignment,
+                    frame: k,
+                    energies: a.energies,
+                    seconds: a.seconds,
+                })
+            }
+            Err(why) => relay.warn(format!("{}: skipped: {why}", frame.name)),
+        };
+        if flow.is_break() {
+            return Err(PipelineError::Cancelled);
+        }
+        out.push(result);
+    }
+    Ok(out)
+}
+
+/// One frame: from `previous` when given, re-initialised on failure, or the reason it failed.
+fn align_frame(
+    model: &BodyModel,
+    frame: &InputFrame,
+    previous: Option<&FitState>,
+    options: &PipelineOptions,
+    ws: &mut Workspace,
+    relay: &mut FitRelay,
+) -> Result<FrameAlignment, String> {
+    let clock = Stopwatch::start();
+    let scan = FitScan::all_skin(&frame.points).map_err(|e| e.to_string())?;
+    let mut first_failure = None;
+    if let Some(prev) = previous {
+        let o = &options.alignment;
+        match alternate(model, &scan, prev.clone(), o.rounds, options, ws, relay) {
+            Ok(fit) => match accept(model, fit, &scan, options) {
+                Ok(mut a) => {
+                    a.seconds = clock.elapsed();
+                    return Ok(a);
+                }
+                Err(why) => first_failure = Some(why),
+            },
+            Err(FitError::Cancelled) => return Err("cancelled".into()),
+            Err(e) => first_failure = Some(e.to_string()),
+        }
+        if relay.cancelled {
+            return Err("cancelled".into());
+        }
+        let why = first_failure.as_deref().unwrap_or("");
+        let _ = relay.warn(format!(
+            "{}: the alignment from the previous frame failed ({why}); re-initialising",
+            frame.name
+        ));
+    }
+    let fit = from_scratch(model, &scan, options, ws, relay).map_err(|e| match e {
+        FitError::Cancelled => "cancelled".to_string(),
+        e => match &first_failure {
+            Some(f) => format!("{e} (and from the previous frame: {f})"),
+            None => e.to_string(),
+        },
+    })?;
+    let mut a = accept(model, fit, &scan, options)?;
+    a.start = if previous.is_some() {
+        AlignmentStart::Reinitialised
+    } else {
+        AlignmentStart::Initialised
+    };
+    a.seconds = clock.elapsed();
+    Ok(a)
+}
+
+/// A state after some solver steps, with the last step's energies and the iteration count.
+struct Fitted {
+    state: FitState,
+    energies: Energies,
+    iterations: usize,
+}
+
+/// The automatic initialisation, a model-only fit (beta, theta, translation), then
+/// [`AlignmentOptions::first_rounds`](super::AlignmentOptions) alternating rounds from
+/// `T_Est = M(beta, 0)`.
+fn from_scratch(
+    model: &BodyModel,
+    scan: &FitScan,
+    options: &PipelineOptions,
+    ws: &mut Workspace,
+    relay: &mut FitRelay,
+) -> Result<Fitted, FitError> {
+    let o = &options.alignment;
+    let (mut state, report) = initialise(model, scan, &InitOptions::default(), ws, relay)?;
+    let mut iterations: usize = report.stages.iter().map(|s| s.iterations.len()).sum();
+    let sub = scan.subsample(o.model_only_points);
+    let problem = Problem {
+        model,
+        scan: &sub,
+        objective: objective(options),
+        free: FreeVariables::model_only(model),
+        stage: ALIGNMENT_STEP,
+    };
+    iterations += minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?
+        .iterations
+        .len();
+    let mut fit = alternate(
+        model,
+        scan,
+        state.with_free_form(model),
+        o.first_rounds,
+        options,
+        ws,
+        relay,
+    )?;
+    fit.iterations += iterations;
+    Ok(fit)
+}
+
+/// The single-frame objective (every point skin here) with the pipeline's weights.
+fn objective(options: &PipelineOptions) -> Objective<'static> {
+    Objective {
+        weights: options.weights,
+        scales: options.scales,
+        anchor: options.anchor,
+        ..Objective::default()
+    }
+}
+
+/// `rounds` rounds of two steps: theta and translation with the template fixed, then `T_Est`
+/// and beta with the pose fixed; every round but the last on a subsample, the last on every
+/// point. Optimising both at once would let the template slide: the coupling (Eq. 5) sees only
+/// edges, so a shift of `T_Est` that the pose undoes costs almost nothing in a near-rigid pose,
+/// and templates that drift differently per frame would blur the fusion scan.
+fn alternate(
+    model: &BodyModel,
+    scan: &FitScan,
+    mut state: FitState,
+    rounds: usize,
+    options: &PipelineOptions,
+    ws: &mut Workspace,
+    relay: &mut FitRelay,
+) -> Result<Fitted, FitError> {
+    if state.template.is_none() {
+        state = state.with_free_form(model);
+    }
+    let o = &options.alignment;
+    let sub = (o.subsample > 0 && o.subsample < scan.len()).then(|| scan.subsample(o.subsample));
+    let pose = FreeVariables {
+        template: false,
+        shape: false,
+        ..FreeVariables::model_only(model)
+    };
+    let mut iterations = 0;
+    let mut energies = Energies::default();
+    for round in 0..rounds.max(1) {
+        let last = round + 1 == rounds.max(1);
+        let points = match (&sub, last) {
+            (Some(s), false) => s,
+            _ => scan,
+        };
+        let steps: Vec<(FreeVariables, &SolverOptions)> = if o.alternate {
+            vec![
+                (pose, &o.pose_solver),
+                (FreeVariables::fusion(), &o.template_solver),
+            ]
+        } else {
+            vec![(FreeVariables::full(model), &o.template_solver)]
+        };
+        for (free, solver) in steps {
+            let problem = Problem {
+                model,
+                scan: points,
+                objective: objective(options),
+                free,
+                stage: ALIGNMENT_STEP,
+            };
+            let report = minimize(&problem, &mut state, solver, ws, relay)?;
+            iterations += report.iterations.len();
+            energies = report.energies;
+        }
+    }
+    Ok(Fitted {
+        state,
+        energies,
+        iterations,
+    })
+}
+
+/// Checks that the aligned surface explains the scan and packages the result.
+fn accept(
+    model: &BodyModel,
+    fit: Fitted,
+    scan: &FitScan,
+    options: &PipelineOptions,
+) -> Result<FrameAlignment, String> {
+    let Fitted {
+        state,
+        energies,
+        iterations,
+    } = fit;
+    let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
+    let median = median_distance(model, &posed, scan, options.alignment.check_points)
+        .map_err(|e| e.to_string())?;
+    if !(median <= options.alignment.max_median_distance) {
+        return Err(format!(
+            "the alignment does not explain the scan: median point distance {:.1} mm (limit {:.0} mm)",
+            median * 1e3,
+            options.alignment.max_median_distance * 1e3
+        ));
+    }
+    let state = match state.template {
+        Some(_) => state,
+        None => state.with_free_form(model),
+    };
+    Ok(FrameAlignment {
+        state,
+        posed,
+        energies,
+        median_distance: median,
+        start: AlignmentStart::Previous,
+        iterations,
+        seconds: 0.0,
+    })
+}
+
+/// Median distance from about `count` evenly spread scan points to the posed surface (metres).
+pub fn median_distance(
+    model: &BodyModel,
+    posed: &[DVec3],
+    scan: &FitScan,
+    count: usize,
+) -> Result<f64, FitError> {
+    let index = SurfaceIndex::new(TriMesh::new(
+        posed.to_vec(),
+        model.data().triangles.clone(),
+    )?)?;
+    let mut d: Vec<f64> = scan
+        .subsample(count)
+        .points()
+        .iter()
+        .map(|&p| index.closest_point(p).map_or(f64::INFINITY, |c| c.distance()))
+        .collect();
+    if d.is_empty() {
+        return Ok(f64::INFINITY);
+    }
+    let mid = d.len() / 2;
+    Ok(*d.select_nth_unstable_by(mid, f64::total_cmp).1)
+}

@@ -1,0 +1,174 @@
+//! The fusion scan (section 4.2, Fig. 2c): the union of every frame's unposed cloth alignment
+//! `T_cloth^k` (already in the canonical pose), one point per alignment vertex and frame, with
+//! each vertex's variance across frames (where the cloth moves: for display) and each point's
+//! label from its frame's vertex labels.
+//!
+//! Only alignment vertices that the frame's scan observes (a scan point within
+//! [`FusionScanOptions::max_support_distance`]) join the union: where the scan has no data
+//! (armpits, crotch, soles, the inside of a skirt) the alignment is the coupling's smooth guess,
+//! which may cut through the body and would carve it away.
+
+use crate::fit::PointLabel;
+use crate::geometry::VertexIndex;
+use glam::DVec3;
+
+/// Which alignment vertices join the fusion scan.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FusionScanOptions {
+    /// A vertex joins when its frame's nearest scan point is this close (metres; infinite:
+    /// every vertex, as in the paper).
+    pub max_support_distance: f64,
+}
+
+impl Default for FusionScanOptions {
+    fn default() -> Self {
+        Self {
+            max_support_distance: 0.01,
+        }
+    }
+}
+
+/// `S_Fu = {T_cloth^k}`: canonical-pose points (internal frame), frame after frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FusionScan {
+    /// The points.
+    pub points: Vec<DVec3>,
+    /// Their labels (the alignment vertices' labels of their frame).
+    pub labels: Vec<PointLabel>,
+    /// Each point's alignment vertex.
+    pub point_vertex: Vec<u32>,
+    /// Each point's frame (position among the fused frames).
+    pub point_frame: Vec<u32>,
+    /// Vertices per frame (the model's vertex count).
+    pub vertices: usize,
+    /// Number of fused frames.
+    pub frames: usize,
+    /// Per model vertex, the variance of its canonical position over the frames (m^2: the mean
+    /// squared distance to its mean position; every frame counts).
+    pub vertex_variance: Vec<f64>,
+}
+
+/// Per vertex of a posed alignment, whether a scan point lies within `max_distance`.
+pub fn observed_vertices(
+    posed_alignment: &[DVec3],
+    scan_points: &[DVec3],
+    max_distance: f64,
+) -> Vec<bool> {
+    if !max_distance.is_finite() {
+        return vec![true; posed_alignment.len()];
+    }
+    let Ok(index) = VertexIndex::new(scan_points) else {
+        return vec![false; posed_alignment.len()];
+    };
+    let mut nearest = vec![None; posed_alignment.len()];
+    index.nearest_vertices(posed_alignment, &mut nearest);
+    nearest
+        .iter()
+        .map(|n| n.is_some_and(|n| n.distance_squared <= max_distance * max_distance))
+        .collect()
+}
+
+impl FusionScan {
+    /// The union of `templates` (each with one point per model vertex) labelled by
+    /// `vertex_labels`, keeping the vertices where `observed` (one mask per template) is true.
+    pub fn new(
+        templates: &[&[DVec3]],
+        vertex_labels: &[Vec<PointLabel>],
+        observed: &[Vec<bool>],
+    ) -> Result<Self, String> {
+        let vertices = templates.first().map_or(0, |t| t.len());
+        if templates.is_empty() || vertices == 0 {
+            return Err("no alignment to fuse".into());
+        }
+        let matches = |l: usize| l == templates.len();
+        if templates.iter().any(|t| t.len() != vertices)
+            || !matches(vertex_labels.len())
+            || !matches(observed.len())
+            || vertex_labels.iter().any(|l| l.len() != vertices)
+            || observed.iter().any(|m| m.len() != vertices)
+        {
+            return Err("templates, labels and masks do not match".into());
+        }
+        let n = templates.len() as f64;
+        let mut mean = vec![DVec3::ZERO; vertices];
+        for t in templates {
+            for (m, p) in mean.iter_mut().zip(t.iter()) {
+                *m += *p / n;
+            }
+        }
+        let mut vertex_variance = vec![0.0; vertices];
+        for t in templates {
+            for ((v, m), p) in vertex_variance.iter_mut().zip(&mean).zip(t.iter()) {
+                *v += (*p - *m).length_squared() / n;
+            }
+        }
+        let mut scan = Self {
+            points: Vec::new(),
+            labels: Vec::new(),
+            point_vertex: Vec::new(),
+            point_frame: Vec::new(),
+            vertices,
+            frames: templates.len(),
+            vertex_variance,
+        };
+        for (k, t) in templates.iter().enumerate() {
+            for v in (0..vertices).filter(|&v| observed[k][v]) {
+                scan.points.push(t[v]);
+                scan.labels.push(vertex_labels[k][v]);
+                scan.point_vertex.push(v as u32);
+                scan.point_frame.push(k as u32);
+            }
+        }
+        if scan.points.is_empty() {
+            return Err("no alignment vertex is observed by its scan".into());
+        }
+        Ok(scan)
+    }
+
+    /// Each point's variance (its vertex's).
+    pub fn point_variance(&self) -> impl Iterator<Item = f64> + '_ {
+        self.point_vertex
+            .iter()
+            .map(|&v| self.vertex_variance[v as usize])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn union_variance_and_observed_vertices() {
+        let a = [DVec3::ZERO, DVec3::X];
+        let b = [DVec3::new(0.0, 0.2, 0.0), DVec3::X];
+        let labels = vec![
+            vec![PointLabel::Skin, PointLabel::Cloth],
+            vec![PointLabel::Cloth, PointLabel::Cloth],
+        ];
+        let all = vec![vec![true; 2]; 2];
+        let f = FusionScan::new(&[&a, &b], &labels, &all).unwrap();
+        assert_eq!(f.points.len(), 4);
+        assert_eq!(f.frames, 2);
+        assert_eq!(f.labels[0], PointLabel::Skin);
+        assert!((f.vertex_variance[0] - 0.01).abs() < 1e-12);
+        assert_eq!(f.vertex_variance[1], 0.0);
+        let pv: Vec<f64> = f.point_variance().collect();
+        assert_eq!(pv[2], pv[0]);
+        let some = vec![vec![true, false], vec![false, true]];
+        let g = FusionScan::new(&[&a, &b], &labels, &some).unwrap();
+        assert_eq!(g.points, [a[0], b[1]]);
+        assert_eq!((g.point_vertex[1], g.point_frame[1]), (1, 1));
+        assert!(FusionScan::new(&[&a, &b[..1]], &labels, &all).is_err());
+        assert!(FusionScan::new(&[], &[], &[]).is_err());
+        let none = vec![vec![false; 2]; 2];
+        assert!(FusionScan::new(&[&a, &b], &labels, &none).is_err());
+    }
+
+    #[test]
+    fn observed_means_a_scan_point_nearby() {
+        let verts = [DVec3::ZERO, DVec3::X];
+        let scan = [DVec3::new(0.0, 0.005, 0.0)];
+        assert_eq!(observed_vertices(&verts, &scan, 0.01), [true, false]);
+        assert_eq!(observed_vertices(&verts, &scan, f64::INFINITY), [true, true]);
+    }
+}

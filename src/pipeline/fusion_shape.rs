@@ -1,0 +1,138 @@
+//! The fusion shape (Eq. 7): `T_Fu = argmin_{T_Est, beta} E(T_Est, M(beta, 0), 0; S_Fu)`, the
+//! single-frame objective on the fusion scan with theta = 0 (and no translation: the unposed
+//! alignments live in the canonical frame). Cloth points must stay outside the body (E_outside)
+//! and pull it loosely (E_fit); skin points hold it (E_skin, weighted by g of Fig. 3).
+//!
+//! Steps: beta alone from the alignments' mean shape (a clothed body, so E_outside pushes the
+//! surface in from outside where E_fit alone would barely pull a body that started too thin),
+//! then T_Est and beta on a subsample, then on every fusion point.
+
+use super::fusion_scan::FusionScan;
+use super::options::PipelineOptions;
+use super::progress::FitRelay;
+use crate::fit::skin_weight::set_skin_weights_from_alignment;
+use crate::fit::{
+    minimize, Energies, FitError, FitScan, FitStage, FitState, FreeVariables, Objective, Problem,
+    Workspace,
+};
+use crate::geometry::TriMesh;
+use crate::model::{BodyModel, Pose, PosedBody};
+use glam::DVec3;
+
+/// The result of Eq. 7.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FusionShape {
+    /// `T_Fu`: the personalised template in the canonical pose (internal frame, model topology).
+    pub template: Vec<DVec3>,
+    /// Its shape-space part beta (the joints are `J(beta)`).
+    pub beta: Vec<f64>,
+    /// Final energies per term on every fusion point.
+    pub energies: Energies,
+    /// Fraction of the fusion scan's cloth points inside `T_Fu`.
+    pub inside_fraction: f64,
+    /// Solver iterations over all steps.
+    pub iterations: usize,
+    /// Fusion points used in the last step.
+    pub points: usize,
+}
+
+/// The step names reported to progress.
+pub const FUSION_SHAPE_ONLY: FitStage = FitStage::Custom("fusion shape-only");
+/// The free-form steps' name.
+pub const FUSION_FREE_FORM: FitStage = FitStage::Custom("fusion free-form");
+
+/// Solves Eq. 7 on `fusion`, starting from `start_beta` (the alignments' mean shape).
+pub fn fit_fusion_shape(
+    model: &BodyModel,
+    fusion: &FusionScan,
+    start_beta: &[f64],
+    options: &PipelineOptions,
+    relay: &mut FitRelay,
+) -> Result<FusionShape, FitError> {
+    let mut scan = FitScan::new(&fusion.points, Some(&fusion.labels))?;
+    let objective = Objective {
+        weights: options.weights,
+        scales: options.scales,
+        anchor: options.anchor,
+        ..Objective::default()
+    };
+    let o = &options.fusion;
+    let mut ws = Workspace::new();
+    let mut iterations = 0;
+    let mut state = FitState {
+        template: None,
+        beta: start_beta.to_vec(),
+        pose: Pose::zero(model.n_joints()),
+    };
+    let shape_only = FreeVariables {
+        template: false,
+        shape: true,
+        pose: 0,
+        translation: false,
+    };
+    set_weights(model, &mut scan, &state, options)?;
+    let sub = scan.subsample(o.shape_points);
+    let problem = Problem {
+        model,
+        scan: &sub,
+        objective,
+        free: shape_only,
+        stage: FUSION_SHAPE_ONLY,
+    };
+    iterations += minimize(&problem, &mut state, &o.shape_solver, &mut ws, relay)?
+        .iterations
+        .len();
+
+    let mut state = state.with_free_form(model);
+    set_weights(model, &mut scan, &state, options)?;
+    if o.subsample > 0 && o.subsample < scan.len() {
+        let sub = scan.subsample(o.subsample);
+        let problem = Problem {
+            model,
+            scan: &sub,
+            objective,
+            free: FreeVariables::fusion(),
+            stage: FUSION_FREE_FORM,
+        };
+        iterations += minimize(&problem, &mut state, &o.subsample_solver, &mut ws, relay)?
+            .iterations
+            .len();
+        set_weights(model, &mut scan, &state, options)?;
+    }
+    let problem = Problem {
+        model,
+        scan: &scan,
+        objective,
+        free: FreeVariables::fusion(),
+        stage: FUSION_FREE_FORM,
+    };
+    iterations += minimize(&problem, &mut state, &o.full_solver, &mut ws, relay)?
+        .iterations
+        .len();
+    let energies = ws.evaluate(&problem, &state)?;
+    let cloth = scan.len() - scan.skin_count();
+    let inside_fraction = ws.data.inside_count as f64 / cloth.max(1) as f64;
+    Ok(FusionShape {
+        template: state.rest_template(model),
+        beta: state.beta,
+        energies,
+        inside_fraction,
+        iterations,
+        points: scan.len(),
+    })
+}
+
+/// g (Eq. 3, Fig. 3) of every fusion point from the current body in the canonical pose.
+fn set_weights(
+    model: &BodyModel,
+    scan: &mut FitScan,
+    state: &FitState,
+    options: &PipelineOptions,
+) -> Result<(), FitError> {
+    if scan.skin_count() == 0 {
+        return Ok(());
+    }
+    let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose);
+    let mesh = TriMesh::new(posed.vertices, model.data().triangles.clone())?;
+    set_skin_weights_from_alignment(scan, &mesh, &options.skin_weight)
+}

@@ -1,0 +1,43 @@
+//! The sequence pipeline of section 4: from a sequence of clothed scans to the fusion shape
+//! `T_Fu`, per-frame poses `theta_k` and detailed bodies `T_Est^k`.
+//!
+//! One file per stage, data flowing one way: [`input`] (named scans, `--frames` [`frames`],
+//! one convention for the sequence), [`alignment`] (section 4.2's cloth alignment),
+//! [`segmentation`] (the skin/cloth hook), [`poses`] (model-only poses to unpose the
+//! alignments with), [`fusion_scan`] (Fig. 2c), [`fusion_shape`]
+//! (Eq. 7), [`tracking`] (Eq. 8, frames in parallel through [`parallel`]), and [`runner`]'s
+//! [`fit_sequence`] tying them together with [`progress`] events and cancellation; [`result`]
+//! holds the outcome, [`options`] the settings. No file system and no required threads: the
+//! browser's worker calls the same [`fit_sequence`]; `crate::output` turns the result into the
+//! `fit` output folder's bytes.
+
+pub mod alignment;
+pub mod error;
+pub mod frames;
+pub mod fusion_scan;
+pub mod fusion_shape;
+pub mod input;
+pub mod options;
+pub mod parallel;
+pub mod poses;
+pub mod progress;
+pub mod result;
+pub mod runner;
+pub mod segmentation;
+pub mod tracking;
+
+pub use alignment::{AlignmentStart, FrameAlignment};
+pub use error::PipelineError;
+pub use frames::FrameSelection;
+pub use fusion_scan::{FusionScan, FusionScanOptions};
+pub use fusion_shape::FusionShape;
+pub use input::{prepare_input, InputFrame, RejectedFile, ScanSequence, SequenceFile};
+pub use options::{
+    parse_weight_overrides, AlignmentOptions, FusionOptions, PipelineOptions, PoseOptions,
+    TrackingOptions,
+};
+pub use progress::{NoPipelineProgress, PipelineEvent, PipelineProgress, PipelineStage};
+pub use result::{FrameResult, FrameStatus, SequenceResult, StageTimings};
+pub use runner::{fit_sequence, fit_sequence_with};
+pub use segmentation::{AllCloth, ProvidedLabels, SegmentFrame, Segmenter, SequenceLabels};
+pub use tracking::TrackedFrame;

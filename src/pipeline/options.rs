@@ -1,0 +1,296 @@
+//! Settings of the sequence pipeline: the input's convention, the labels, the objective's weights
+//! (section 4.1; the paper's BUFF values by default, section 6.2) and each stage's solver budget.
+
+use super::fusion_scan::FusionScanOptions;
+use crate::fit::{RobustScales, SkinWeightOptions, SolverOptions, Weights};
+use crate::io::convention::{Choice, Units, UpAxis};
+
+/// Everything [`super::fit_sequence`] needs besides the model and the scans.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PipelineOptions {
+    /// Length unit of the input files (detected from the sequence's extent by default).
+    pub units: Choice<Units>,
+    /// Up axis of the input files (detected by default).
+    pub up: Choice<UpAxis>,
+    /// Treat every point as cloth whatever the colours say (the paper's all-cloth mode, 6.2).
+    pub all_cloth: bool,
+    /// Section 4.1's lambdas, used by every stage (the alignment has no cloth term, so only
+    /// skin, coupling and prior matter there).
+    pub weights: Weights,
+    /// Weight of the vertex anchor added to the coupling (relative to lambda_cpl; see
+    /// `Objective::anchor`): keeps every template at its place relative to the joints, so the
+    /// unposed alignments line up in the fusion scan.
+    pub anchor: f64,
+    /// Geman-McClure scales (metres).
+    pub scales: RobustScales,
+    /// The skin weight g of Eq. 3 (Fig. 3).
+    pub skin_weight: SkinWeightOptions,
+    /// Cloth alignment (section 4.2).
+    pub alignment: AlignmentOptions,
+    /// Per-frame model-only poses for unposing.
+    pub poses: PoseOptions,
+    /// Which alignment vertices make the fusion scan.
+    pub fusion_scan: FusionScanOptions,
+    /// Fusion shape (Eq. 7).
+    pub fusion: FusionOptions,
+    /// Tracking (Eq. 8).
+    pub tracking: TrackingOptions,
+    /// Frame rate used for the animation's times when the input has none (`result.glb`).
+    pub fps: f64,
+}
+
+impl Default for PipelineOptions {
+    fn default() -> Self {
+        Self {
+            units: Choice::Auto,
+            up: Choice::Auto,
+            all_cloth: false,
+            weights: Weights::default(),
+            anchor: 0.1,
+            scales: RobustScales::default(),
+            skin_weight: SkinWeightOptions::default(),
+            alignment: AlignmentOptions::default(),
+            poses: PoseOptions::default(),
+            fusion_scan: FusionScanOptions::default(),
+            fusion: FusionOptions::default(),
+            tracking: TrackingOptions::default(),
+            fps: 30.0,
+        }
+    }
+}
+
+impl PipelineOptions {
+    /// Checks ranges; the message names the setting.
+    pub fn validate(&self) -> Result<(), String> {
+        let w = &self.weights;
+        for (name, v) in [
+            ("skin", w.skin),
+            ("outside", w.outside),
+            ("fit", w.fit),
+            ("coupling", w.coupling),
+            ("prior", w.prior),
+            ("shape_prior", w.shape_prior),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("weight {name} = {v} must be finite and >= 0"));
+            }
+        }
+        if !(self.anchor.is_finite() && self.anchor >= 0.0) {
+            return Err(format!("anchor = {} must be finite and >= 0", self.anchor));
+        }
+        let s = &self.scales;
+        if !(s.skin > 0.0 && s.fit > 0.0 && s.skin.is_finite() && s.fit.is_finite()) {
+            return Err("robust scales must be positive".into());
+        }
+        if !(self.fps.is_finite() && self.fps > 0.0) {
+            return Err(format!("fps = {} must be positive", self.fps));
+        }
+        if !(self.alignment.max_median_distance > 0.0) {
+            return Err("the alignment's acceptance distance must be positive".into());
+        }
+        Ok(())
+    }
+}
+
+/// Section 4.2's cloth alignment: the first frame from the automatic initialisation and a
+/// model-only fit, every later one from the previous frame's result; then rounds alternating
+/// the pose (template fixed) and `T_Est` with beta (pose fixed), every point as skin.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AlignmentOptions {
+    /// Points of the model-only fit after the initialisation.
+    pub model_only_points: usize,
+    /// Its solver limits.
+    pub model_only_solver: SolverOptions,
+    /// Points of every round but the last (0: every point throughout).
+    pub subsample: usize,
+    /// Rounds for a frame started from the previous one (the last on every point).
+    pub rounds: usize,
+    /// Alternate pose and template steps in each round (true) or optimise both at once.
+    pub alternate: bool,
+    /// Rounds for a frame started from the initialisation.
+    pub first_rounds: usize,
+    /// Solver limits of a round's pose step.
+    pub pose_solver: SolverOptions,
+    /// Solver limits of a round's template step.
+    pub template_solver: SolverOptions,
+    /// A frame's alignment is accepted when the median distance of its scan points to the
+    /// aligned surface is under this (metres); otherwise it is re-initialised, then skipped.
+    pub max_median_distance: f64,
+    /// Scan points used for that check.
+    pub check_points: usize,
+}
+
+impl Default for AlignmentOptions {
+    fn default() -> Self {
+        let limits = |max_iterations| SolverOptions {
+            max_iterations,
+            relative_tolerance: 1e-3,
+            ..SolverOptions::default()
+        };
+        Self {
+            model_only_points: 20_000,
+            model_only_solver: limits(15),
+            subsample: 20_000,
+            rounds: 3,
+            alternate: true,
+            first_rounds: 5,
+            pose_solver: limits(3),
+            template_solver: limits(3),
+            max_median_distance: 0.01,
+            check_points: 3000,
+        }
+    }
+}
+
+/// The per-frame model-only fits that give the poses the alignments are unposed with.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PoseOptions {
+    /// Scan points used.
+    pub points: usize,
+    /// Solver limits.
+    pub solver: SolverOptions,
+}
+
+impl Default for PoseOptions {
+    fn default() -> Self {
+        Self {
+            points: 10_000,
+            solver: SolverOptions {
+                max_iterations: 10,
+                relative_tolerance: 1e-4,
+                ..SolverOptions::default()
+            },
+        }
+    }
+}
+
+/// Eq. 7 on the fusion scan: beta alone first (theta = 0), then T_Est and beta on a subsample,
+/// then on every fusion point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FusionOptions {
+    /// Points of the shape-only start.
+    pub shape_points: usize,
+    /// Its solver limits.
+    pub shape_solver: SolverOptions,
+    /// Points of the free-form subsample (0: none).
+    pub subsample: usize,
+    /// Its solver limits.
+    pub subsample_solver: SolverOptions,
+    /// Solver limits on every fusion point.
+    pub full_solver: SolverOptions,
+}
+
+impl Default for FusionOptions {
+    fn default() -> Self {
+        Self {
+            shape_points: 20_000,
+            shape_solver: SolverOptions {
+                max_iterations: 15,
+                ..SolverOptions::default()
+            },
+            subsample: 60_000,
+            subsample_solver: SolverOptions {
+                max_iterations: 10,
+                relative_tolerance: 1e-3,
+                ..SolverOptions::default()
+            },
+            full_solver: SolverOptions {
+                max_iterations: 5,
+                relative_tolerance: 5e-4,
+                ..SolverOptions::default()
+            },
+        }
+    }
+}
+
+/// Eq. 8 per frame: the pose alone on the fusion shape first, then T_Est^k and theta_k coupled
+/// to T_Fu on a subsample, then on every point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrackingOptions {
+    /// lambda_cpl of Eq. 8 relative to the pipeline's lambda_cpl: how firmly the detailed
+    /// shapes hold to T_Fu.
+    pub coupling_scale: f64,
+    /// Points of the pose-only start.
+    pub pose_points: usize,
+    /// Its solver limits.
+    pub pose_solver: SolverOptions,
+    /// Points of the free-form subsample (0: none).
+    pub subsample: usize,
+    /// Its solver limits.
+    pub subsample_solver: SolverOptions,
+    /// Solver limits on every point.
+    pub full_solver: SolverOptions,
+}
+
+impl Default for TrackingOptions {
+    fn default() -> Self {
+        Self {
+            coupling_scale: 10.0,
+            pose_points: 10_000,
+            pose_solver: SolverOptions {
+                max_iterations: 6,
+                relative_tolerance: 1e-3,
+                ..SolverOptions::default()
+            },
+            subsample: 30_000,
+            subsample_solver: SolverOptions {
+                max_iterations: 4,
+                relative_tolerance: 1e-3,
+                ..SolverOptions::default()
+            },
+            full_solver: SolverOptions {
+                max_iterations: 3,
+                relative_tolerance: 5e-4,
+                ..SolverOptions::default()
+            },
+        }
+    }
+}
+
+/// Applies `--weights` overrides such as `skin=100,outside=100,fit=3,coupling=1,prior=0.01`
+/// (keys: skin, outside, fit, coupling or cpl, prior, shape_prior) to `weights`.
+pub fn parse_weight_overrides(spec: &str, weights: &mut Weights) -> Result<(), String> {
+    for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let (key, value) = item
+            .split_once('=')
+            .ok_or_else(|| format!("--weights: {item:?} is not KEY=VALUE"))?;
+        let value: f64 = value
+            .trim()
+            .parse()
+            .map_err(|_| format!("--weights: {value:?} is not a number"))?;
+        if !(value.is_finite() && value >= 0.0) {
+            return Err(format!("--weights: {key} must be finite and >= 0"));
+        }
+        let slot = match key.trim().to_ascii_lowercase().as_str() {
+            "skin" => &mut weights.skin,
+            "outside" => &mut weights.outside,
+            "fit" => &mut weights.fit,
+            "coupling" | "cpl" => &mut weights.coupling,
+            "prior" => &mut weights.prior,
+            "shape_prior" | "shape" => &mut weights.shape_prior,
+            other => {
+                return Err(format!(
+                    "--weights: unknown key {other:?} (skin, outside, fit, coupling, prior, shape_prior)"
+                ))
+            }
+        };
+        *slot = value;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weight_overrides() {
+        let mut w = Weights::default();
+        parse_weight_overrides("fit=1, cpl=2,prior=0.1", &mut w).unwrap();
+        assert_eq!((w.fit, w.coupling, w.prior, w.skin), (1.0, 2.0, 0.1, 100.0));
+        for bad in ["fit", "fit=x", "speed=3", "fit=-1"] {
+            assert!(parse_weight_overrides(bad, &mut w).is_err(), "{bad}");
+        }
+        assert!(PipelineOptions::default().validate().is_ok());
+    }
+}

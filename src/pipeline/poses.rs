@@ -1,0 +1,68 @@
+//! Body poses for unposing (section 4.2): per frame, the single-frame objective (section 4.1)
+//! with the frame's skin/cloth labels over the model alone (beta, theta, translation), started
+//! from the cloth alignment. The alignment's own pose is poorly determined (its free-form
+//! template can absorb a pose error at little coupling cost), while the model's pose under
+//! the cloth terms is not; unposing every posed alignment with these poses and one shared shape
+//! lines the alignments up in the canonical frame (measured in `docs/fit-output.md`).
+
+use super::alignment::FrameAlignment;
+use super::options::PipelineOptions;
+use super::progress::FitRelay;
+use crate::fit::skin_weight::set_skin_weights_from_alignment;
+use crate::fit::{
+    minimize, FitError, FitScan, FitStage, FitState, FreeVariables, Objective, PointLabel,
+    Problem, Workspace,
+};
+use crate::geometry::TriMesh;
+use crate::model::BodyModel;
+use glam::DVec3;
+
+/// The step name in progress reports.
+pub const POSE_STEP: FitStage = FitStage::Custom("body pose");
+
+/// One frame's model-only body: beta, theta, translation (no free-form template).
+pub fn body_pose(
+    model: &BodyModel,
+    points: &[DVec3],
+    labels: &[PointLabel],
+    alignment: &FrameAlignment,
+    options: &PipelineOptions,
+    relay: &mut FitRelay,
+) -> Result<FitState, FitError> {
+    let o = &options.poses;
+    let mut scan = FitScan::new(points, Some(labels))?.subsample(o.points);
+    if scan.skin_count() > 0 {
+        let mesh = TriMesh::new(alignment.posed.clone(), model.data().triangles.clone())?;
+        set_skin_weights_from_alignment(&mut scan, &mesh, &options.skin_weight)?;
+    }
+    let mut state = FitState {
+        template: None,
+        beta: alignment.state.beta.clone(),
+        pose: alignment.state.pose.clone(),
+    };
+    let problem = Problem {
+        model,
+        scan: &scan,
+        objective: Objective {
+            weights: options.weights,
+            scales: options.scales,
+            ..Objective::default()
+        },
+        free: FreeVariables::model_only(model),
+        stage: POSE_STEP,
+    };
+    let mut ws = Workspace::new();
+    minimize(&problem, &mut state, &o.solver, &mut ws, relay)?;
+    Ok(state)
+}
+
+/// The shape shared by all frames for unposing: the mean of the frames' betas.
+pub fn mean_beta(model: &BodyModel, states: &[&FitState]) -> Vec<f64> {
+    let mut beta = vec![0.0; model.n_shape()];
+    for s in states {
+        for (b, x) in beta.iter_mut().zip(&s.beta) {
+            *b += x / states.len().max(1) as f64;
+        }
+    }
+    beta
+}

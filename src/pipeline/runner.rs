@@ -1,0 +1,441 @@
+//! [`fit_sequence`]: section 4 end to end. Input (one convention for the sequence), cloth
+//! alignment of every frame in order (4.2), segmentation, model-only poses, fusion scan (4.2:
+//! the posed alignments unposed with those poses), fusion shape (Eq. 7), tracking of every frame
+//! (Eq. 8). Independent frames (poses, tracking) run in parallel natively. Plain computation on
+//! bytes already read (no file system), so the browser's worker runs the same function.
+
+use super::alignment::{align_sequence, FrameAlignment};
+use super::error::PipelineError;
+use super::fusion_scan::{observed_vertices, FusionScan};
+use super::fusion_shape::fit_fusion_shape;
+use super::input::{prepare_input, ScanSequence};
+use super::options::PipelineOptions;
+use super::parallel::{for_each_frame, worker_threads};
+use super::poses::{body_pose, mean_beta};
+use super::progress::{FitRelay, PipelineEvent, PipelineProgress, PipelineStage};
+use super::result::{FrameResult, FrameStatus, SequenceResult, StageTimings};
+use super::segmentation::{default_segmenter, AllCloth, SegmentFrame, Segmenter};
+use super::tracking::{track_frame, TrackedFrame};
+use crate::fit::progress::Stopwatch;
+use crate::fit::{Energies, FitError, FitState, PointLabel};
+use crate::model::unpose::unpose_vertices;
+use crate::model::{BodyModel, PosedBody, Template};
+use std::ops::ControlFlow;
+
+/// Fits a sequence with the default segmentation (every point cloth without colour or with
+/// [`PipelineOptions::all_cloth`]).
+pub fn fit_sequence(
+    model: &BodyModel,
+    sequence: ScanSequence,
+    options: &PipelineOptions,
+    progress: &mut dyn PipelineProgress,
+) -> Result<SequenceResult, PipelineError> {
+    let any_colour = sequence
+        .files
+        .iter()
+        .any(|f| f.scan.ply.mesh.colors.is_some());
+    let mut segmenter = default_segmenter(options.all_cloth, any_colour);
+    fit_sequence_with(model, sequence, options, &mut segmenter, progress)
+}
+
+/// Forwards events and keeps every warning.
+struct Recorder<'a> {
+    inner: &'a mut dyn PipelineProgress,
+    warnings: Vec<String>,
+}
+
+impl PipelineProgress for Recorder<'_> {
+    fn event(&mut self, event: &PipelineEvent) -> ControlFlow<()> {
+        if let PipelineEvent::Warning { message, .. } = event {
+            self.warnings.push(message.clone());
+        }
+        self.inner.event(event)
+    }
+}
+
+impl Recorder<'_> {
+    fn send(&mut self, event: PipelineEvent) -> Result<(), PipelineError> {
+        match self.event(&event) {
+            ControlFlow::Continue(()) => Ok(()),
+            ControlFlow::Break(()) => Err(PipelineError::Cancelled),
+        }
+    }
+}
+
+/// Fits a sequence with the given segmentation hook (with [`PipelineOptions::all_cloth`] every
+/// point is cloth whatever the hook says).
+pub fn fit_sequence_with(
+    model: &BodyModel,
+    sequence: ScanSequence,
+    options: &PipelineOptions,
+    segmenter: &mut dyn Segmenter,
+    progress: &mut dyn PipelineProgress,
+) -> Result<SequenceResult, PipelineError> {
+    options.validate().map_err(PipelineError::Invalid)?;
+    let total_clock = Stopwatch::start();
+    let mut timings = StageTimings::default();
+    let mut rec = Recorder {
+        inner: progress,
+        warnings: Vec::new(),
+    };
+    let (total_files, selection) = (sequence.total, sequence.selection);
+
+    // Input.
+    let clock = Stopwatch::start();
+    rec.send(PipelineEvent::StageStarted {
+        stage: PipelineStage::Input,
+        frames: sequence.files.len(),
+    })?;
+    for r in &sequence.rejected {
+        rec.send(PipelineEvent::Warning {
+            frame: None,
+            message: format!("{}: skipped: {}", r.error.name, r.error.reason),
+        })?;
+    }
+    let input = prepare_input(sequence, options.units, options.up)?;
+    for w in &input.warnings {
+        rec.send(PipelineEvent::Warning {
+            frame: None,
+            message: w.clone(),
+        })?;
+    }
+    rec.send(PipelineEvent::Note {
+        stage: PipelineStage::Input,
+        frame: None,
+        text: format!("convention: {}", input.convention.describe()),
+    })?;
+    timings.input = clock.elapsed();
+    rec.send(PipelineEvent::StageFinished {
+        stage: PipelineStage::Input,
+        seconds: timings.input,
+    })?;
+
+    // Cloth alignment (section 4.2).
+    let clock = Stopwatch::start();
+    let n = input.frames.len();
+    rec.send(PipelineEvent::StageStarted {
+        stage: PipelineStage::Alignment,
+        frames: n,
+    })?;
+    let alignments = {
+        let mut sink = |e: PipelineEvent| rec.event(&e);
+        align_sequence(model, &input.frames, options, &mut sink)?
+    };
+    timings.alignment = clock.elapsed();
+    rec.send(PipelineEvent::StageFinished {
+        stage: PipelineStage::Alignment,
+        seconds: timings.alignment,
+    })?;
+    let aligned: Vec<usize> = (0..n).filter(|&k| alignments[k].is_ok()).collect();
+    if aligned.is_empty() {
+        let reasons: Vec<String> = input
+            .frames
+            .iter()
+            .zip(&alignments)
+            .filter_map(|(f, a)| a.as_ref().err().map(|e| format!("{}: {e}", f.name)))
+            .collect();
+        return Err(PipelineError::NothingFitted(format!(
+            "no frame could be aligned: {}",
+            reasons.join("; ")
+        )));
+    }
+    let aligned_state =
+        |k: usize| -> &FrameAlignment { alignments[k].as_ref().expect("aligned frames only") };
+
+    // Segmentation (section 4).
+    let clock = Stopwatch::start();
+    rec.send(PipelineEvent::StageStarted {
+        stage: PipelineStage::Segmentation,
+        frames: aligned.len(),
+    })?;
+    let seg_frames: Vec<SegmentFrame> = aligned
+        .iter()
+        .map(|&k| {
+            let f = &input.frames[k];
+            SegmentFrame {
+                index: f.index,
+                name: &f.name,
+                points: &f.points,
+                colours: f.colours.as_deref(),
+                alignment: &aligned_state(k).posed,
+            }
+        })
+        .collect();
+    let mut requested = AllCloth {
+        reason: "requested".into(),
+    };
+    let hook: &mut dyn Segmenter = if options.all_cloth {
+        &mut requested
+    } else {
+        segmenter
+    };
+    let labels = hook
+        .segment(model, &seg_frames)
+        .map_err(PipelineError::Segmentation)?;
+    labels
+        .check(model, &seg_frames)
+        .map_err(PipelineError::Segmentation)?;
+    drop(seg_frames);
+    timings.segmentation = clock.elapsed();
+    rec.send(PipelineEvent::Note {
+        stage: PipelineStage::Segmentation,
+        frame: None,
+        text: format!(
+            "labels: {}, {:.1} % skin",
+            labels.mode,
+            100.0 * labels.skin_fraction()
+        ),
+    })?;
+    rec.send(PipelineEvent::StageFinished {
+        stage: PipelineStage::Segmentation,
+        seconds: timings.segmentation,
+    })?;
+
+    // Model-only poses (section 4.1's objective with the labels), independent frames.
+    let clock = Stopwatch::start();
+    rec.send(PipelineEvent::StageStarted {
+        stage: PipelineStage::Poses,
+        frames: aligned.len(),
+    })?;
+    let frames = &input.frames;
+    let poses: Vec<Option<FitState>> = for_each_frame(aligned.len(), &mut rec, |j, sink| {
+        let k = aligned[j];
+        let mut relay = FitRelay::new(PipelineStage::Poses, Some(k), sink);
+        let r = body_pose(
+            model,
+            &frames[k].points,
+            &labels.points[j],
+            aligned_state(k),
+            options,
+            &mut relay,
+        );
+        match r {
+            Ok(state) => Some(state),
+            Err(e) => {
+                if !relay.cancelled {
+                    let _ = relay.warn(format!(
+                        "{}: the model-only pose failed ({e}); unposing with the alignment's pose",
+                        frames[k].name
+                    ));
+                }
+                None
+            }
+        }
+    })?;
+    let unposing_states: Vec<&FitState> = poses
+        .iter()
+        .zip(&aligned)
+        .map(|(p, &k)| p.as_ref().unwrap_or(&aligned_state(k).state))
+        .collect();
+    let unposing_beta = mean_beta(model, &unposing_states);
+    timings.poses = clock.elapsed();
+    rec.send(PipelineEvent::StageFinished {
+        stage: PipelineStage::Poses,
+        seconds: timings.poses,
+    })?;
+
+    // Fusion scan (section 4.2): every posed alignment unposed with its frame's pose and the
+    // shared shape, the vertices its scan observes.
+    let clock = Stopwatch::start();
+    rec.send(PipelineEvent::StageStarted {
+        stage: PipelineStage::FusionScan,
+        frames: aligned.len(),
+    })?;
+    let templates: Vec<Vec<glam::DVec3>> = aligned
+        .iter()
+        .zip(&unposing_states)
+        .map(|(&k, s)| {
+            let body = PosedBody::new(model, Template::Model, &unposing_beta, &s.pose);
+            unpose_vertices(model, &body, &aligned_state(k).posed)
+        })
+        .collect();
+    let template_refs: Vec<&[glam::DVec3]> = templates.iter().map(Vec::as_slice).collect();
+    let observed: Vec<Vec<bool>> = aligned
+        .iter()
+        .map(|&k| {
+            observed_vertices(
+                &aligned_state(k).posed,
+                &input.frames[k].points,
+                options.fusion_scan.max_support_distance,
+            )
+        })
+        .collect();
+    let fusion_scan =
+        FusionScan::new(&template_refs, &labels.vertices, &observed).map_err(|e| {
+            PipelineError::Stage {
+                stage: "fusion scan",
+                error: FitError::Invalid(e),
+            }
+        })?;
+    drop(templates);
+    timings.fusion_scan = clock.elapsed();
+    rec.send(PipelineEvent::StageFinished {
+        stage: PipelineStage::FusionScan,
+        seconds: timings.fusion_scan,
+    })?;
+
+    // Fusion shape (Eq. 7).
+    let clock = Stopwatch::start();
+    rec.send(PipelineEvent::StageStarted {
+        stage: PipelineStage::FusionShape,
+        frames: 1,
+    })?;
+    let start_beta = unposing_beta.clone();
+    let fusion_shape = {
+        let mut sink = |e: PipelineEvent| rec.event(&e);
+        let mut relay = FitRelay::new(PipelineStage::FusionShape, None, &mut sink);
+        let r = fit_fusion_shape(model, &fusion_scan, &start_beta, options, &mut relay);
+        if relay.cancelled {
+            return Err(PipelineError::Cancelled);
+        }
+        r.map_err(|error| PipelineError::Stage {
+            stage: "fusion shape (Eq. 7)",
+            error,
+        })?
+    };
+    timings.fusion_shape = clock.elapsed();
+    rec.send(PipelineEvent::StageFinished {
+        stage: PipelineStage::FusionShape,
+        seconds: timings.fusion_shape,
+    })?;
+
+    // Tracking (Eq. 8), independent frames.
+    let clock = Stopwatch::start();
+    rec.send(PipelineEvent::StageStarted {
+        stage: PipelineStage::Tracking,
+        frames: aligned.len(),
+    })?;
+    let tracked: Vec<Result<TrackedFrame, String>> =
+        for_each_frame(aligned.len(), &mut rec, |j, sink| {
+            let k = aligned[j];
+            if sink(PipelineEvent::FrameStarted {
+                stage: PipelineStage::Tracking,
+                frame: k,
+                name: frames[k].stem.clone(),
+            })
+            .is_break()
+            {
+                return Err("cancelled".into());
+            }
+            let mut relay = FitRelay::new(PipelineStage::Tracking, Some(k), sink);
+            let r = track_frame(
+                model,
+                &frames[k].points,
+                &labels.points[j],
+                aligned_state(k),
+                &unposing_states[j].pose,
+                &fusion_shape,
+                options,
+                &mut relay,
+            );
+            match r {
+                Ok(t) => {
+                    let _ = relay.send(PipelineEvent::FrameFinished {
+                        stage: PipelineStage::Tracking,
+                        frame: k,
+                        energies: t.energies,
+                        seconds: t.seconds,
+                    });
+                    Ok(t)
+                }
+                Err(e) => {
+                    if !relay.cancelled {
+                        let _ = relay.warn(format!(
+                            "{}: tracking failed ({e}); its body is the fusion shape in the alignment's pose",
+                            frames[k].name
+                        ));
+                    }
+                    Err(e.to_string())
+                }
+            }
+        })?;
+    timings.tracking = clock.elapsed();
+    rec.send(PipelineEvent::StageFinished {
+        stage: PipelineStage::Tracking,
+        seconds: timings.tracking,
+    })?;
+
+    // Assemble.
+    let mut tracked = tracked.into_iter();
+    let mut model_only = poses.into_iter();
+    let mut label_sets = labels.points.iter();
+    let mut out_frames = Vec::with_capacity(n);
+    for (f, a) in input.frames.iter().zip(alignments) {
+        let mut result = FrameResult {
+            index: f.index,
+            name: f.name.clone(),
+            stem: f.stem.clone(),
+            points: f.points.len(),
+            skin_points: 0,
+            status: FrameStatus::Fitted,
+            alignment: None,
+            model_only: None,
+            tracking: None,
+        };
+        match a {
+            Err(why) => result.status = FrameStatus::Skipped(why),
+            Ok(a) => {
+                let labels = label_sets.next().expect("one label set per aligned frame");
+                result.model_only = model_only.next().expect("one pose per aligned frame");
+                result.skin_points = labels.iter().filter(|&&l| l == PointLabel::Skin).count();
+                match tracked.next().expect("one tracking per aligned frame") {
+                    Ok(t) => result.tracking = Some(t),
+                    Err(why) => {
+                        result.status = FrameStatus::TrackingFailed(why);
+                        let pose = result.model_only.as_ref().map_or(&a.state.pose, |m| &m.pose);
+                        result.tracking = Some(fallback_body(model, pose, &fusion_shape));
+                    }
+                }
+                result.alignment = Some(a);
+            }
+        }
+        out_frames.push(result);
+    }
+    timings.total = total_clock.elapsed();
+    Ok(SequenceResult {
+        model_name: model.data().name.clone(),
+        model_version: model.data().version.clone(),
+        convention: input.convention,
+        frames: out_frames,
+        rejected: input.rejected,
+        total_files,
+        selection,
+        segmentation_mode: labels.mode.clone(),
+        skin_fraction: labels.skin_fraction(),
+        fusion_scan,
+        fusion_shape,
+        unposing_beta,
+        timings,
+        threads: worker_threads(),
+        options: options.clone(),
+        warnings: rec.warnings,
+    })
+}
+
+/// The fusion shape in the frame's pose: the body of a frame whose tracking failed.
+fn fallback_body(
+    model: &BodyModel,
+    pose: &crate::model::Pose,
+    fusion: &super::fusion_shape::FusionShape,
+) -> TrackedFrame {
+    let state = FitState {
+        template: Some(fusion.template.clone()),
+        beta: fusion.beta.clone(),
+        pose: pose.clone(),
+    };
+    let posed = PosedBody::new(
+        model,
+        Template::FreeForm(&fusion.template),
+        &state.beta,
+        &state.pose,
+    )
+    .vertices;
+    TrackedFrame {
+        state,
+        posed,
+        energies: Energies::default(),
+        inside_fraction: 0.0,
+        iterations: 0,
+        seconds: 0.0,
+    }
+}

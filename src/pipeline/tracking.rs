@@ -1,0 +1,135 @@
+//! Pose and shape tracking (section 4.3, Eq. 8): per frame, `T_Est^k` coupled to the fusion
+//! shape `T_Fu` instead of the shape space (`E_cpl(T_Est, T_Fu)`), optimised with `theta_k`
+//! (and the translation) on the frame's scan with its skin/cloth labels; beta stays the fusion's.
+//!
+//! Steps: the pose alone on `T_Fu` from the frame's model-only pose (`super::poses`), then
+//! `T_Est^k` and `theta_k` on a subsample, then on every point. g (Eq. 3) comes from the frame's
+//! alignment (Fig. 3).
+
+use super::alignment::FrameAlignment;
+use super::fusion_shape::FusionShape;
+use super::options::PipelineOptions;
+use super::progress::FitRelay;
+use crate::fit::progress::Stopwatch;
+use crate::fit::skin_weight::set_skin_weights_from_alignment;
+use crate::fit::{
+    minimize, CouplingTarget, Energies, FitError, FitScan, FitStage, FitState, FreeVariables,
+    Objective, PointLabel, Problem, Workspace,
+};
+use crate::geometry::TriMesh;
+use crate::model::{BodyModel, Pose, PosedBody};
+use glam::DVec3;
+
+/// One tracked frame: the detailed body of Eq. 8.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrackedFrame {
+    /// `T_Est^k` (canonical pose), beta (the fusion's), `theta_k`, translation.
+    pub state: FitState,
+    /// The posed detailed body `M(T_Est^k, theta_k)` (internal frame).
+    pub posed: Vec<DVec3>,
+    /// Final energies per term on every point.
+    pub energies: Energies,
+    /// Fraction of the frame's cloth points inside the body.
+    pub inside_fraction: f64,
+    /// Solver iterations over all steps.
+    pub iterations: usize,
+    /// Seconds it took.
+    pub seconds: f64,
+}
+
+/// The pose-only step's name in progress reports.
+pub const TRACKING_POSE: FitStage = FitStage::Custom("tracking pose");
+/// The free-form steps' name.
+pub const TRACKING_FREE_FORM: FitStage = FitStage::Custom("tracking free-form");
+
+/// Solves Eq. 8 for one frame: `points` (internal frame) with `labels`, started from `pose`,
+/// coupled to `fusion`; g (Eq. 3) from the frame's `alignment`.
+#[allow(clippy::too_many_arguments)]
+pub fn track_frame(
+    model: &BodyModel,
+    points: &[DVec3],
+    labels: &[PointLabel],
+    alignment: &FrameAlignment,
+    pose: &Pose,
+    fusion: &FusionShape,
+    options: &PipelineOptions,
+    relay: &mut FitRelay,
+) -> Result<TrackedFrame, FitError> {
+    let clock = Stopwatch::start();
+    let mut scan = FitScan::new(points, Some(labels))?;
+    if scan.skin_count() > 0 {
+        let mesh = TriMesh::new(alignment.posed.clone(), model.data().triangles.clone())?;
+        set_skin_weights_from_alignment(&mut scan, &mesh, &options.skin_weight)?;
+    }
+    let mut weights = options.weights;
+    weights.coupling *= options.tracking.coupling_scale;
+    let objective = Objective {
+        weights,
+        scales: options.scales,
+        coupling: CouplingTarget::Fixed(&fusion.template),
+        anchor: options.anchor,
+        ..Objective::default()
+    };
+    let o = &options.tracking;
+    let mut ws = Workspace::new();
+    let mut iterations = 0;
+    let mut state = FitState {
+        template: Some(fusion.template.clone()),
+        beta: fusion.beta.clone(),
+        pose: pose.clone(),
+    };
+    let pose_only = FreeVariables {
+        template: false,
+        shape: false,
+        ..FreeVariables::tracking(model)
+    };
+    if o.pose_points > 0 {
+        let sub = scan.subsample(o.pose_points);
+        let problem = Problem {
+            model,
+            scan: &sub,
+            objective,
+            free: pose_only,
+            stage: TRACKING_POSE,
+        };
+        iterations += minimize(&problem, &mut state, &o.pose_solver, &mut ws, relay)?
+            .iterations
+            .len();
+    }
+    let free = FreeVariables::tracking(model);
+    if o.subsample > 0 && o.subsample < scan.len() {
+        let sub = scan.subsample(o.subsample);
+        let problem = Problem {
+            model,
+            scan: &sub,
+            objective,
+            free,
+            stage: TRACKING_FREE_FORM,
+        };
+        iterations += minimize(&problem, &mut state, &o.subsample_solver, &mut ws, relay)?
+            .iterations
+            .len();
+    }
+    let problem = Problem {
+        model,
+        scan: &scan,
+        objective,
+        free,
+        stage: TRACKING_FREE_FORM,
+    };
+    iterations += minimize(&problem, &mut state, &o.full_solver, &mut ws, relay)?
+        .iterations
+        .len();
+    let energies = ws.evaluate(&problem, &state)?;
+    let cloth = scan.len() - scan.skin_count();
+    let inside_fraction = ws.data.inside_count as f64 / cloth.max(1) as f64;
+    let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
+    Ok(TrackedFrame {
+        state,
+        posed,
+        energies,
+        inside_fraction,
+        iterations,
+        seconds: clock.elapsed(),
+    })
+}
