@@ -11,7 +11,7 @@
 //! [`skirt`], [`motion`], [`refine`], [`scene`], [`scanner`], [`colour`], [`truth`], [`files`].
 //!
 //! Determinism: the same configuration and seed give the same bytes. Random numbers are
-//! SplitMix64 and the generator's own sin/cos/exp/ln come from the pure-Rust `libm`, so they
+//! SplitMix and the generator's own sin/cos/exp/ln come from the pure-Rust `libm`, so they
 //! agree across platforms; posing goes through the model's Rodrigues formula (std's sin/cos),
 //! whose last bits may differ between platforms' maths libraries.
 

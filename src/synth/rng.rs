@@ -1,5 +1,5 @@
 //! The generator's random numbers and transcendental functions, chosen so a seed gives the same
-//! values on every platform: SplitMix64 integers (the model module's [`SplitMix`]) and the
+//! values on every platform: SplitMix integers (the model module's [`SplitMix`]) and the
 //! pure-Rust `libm` port of musl's maths for sin, cos, exp, ln, atan2 and friends (std's versions
 //! call the platform's libm, which differs between glibc and wasm in the last bits).
 
@@ -38,7 +38,7 @@ pub mod dm {
     }
 }
 
-/// A seeded random stream (SplitMix64) with the distributions the generator needs.
+/// A seeded random stream (SplitMix) with the distributions the generator needs.
 #[derive(Clone, Debug)]
 pub struct Rng(SplitMix);
 
