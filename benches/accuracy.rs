@@ -119,7 +119,9 @@ fn single_frames(model: &BodyModel, truth: &Synthetic) -> Vec<(f64, f64)> {
 }
 
 fn mean(v: impl Iterator<Item = f64>) -> f64 {
-    let (s, n) = v.filter(|x| x.is_finite()).fold((0.0, 0), |(s, n), x| (s + x, n + 1));
+    let (s, n) = v
+        .filter(|x| x.is_finite())
+        .fold((0.0, 0), |(s, n), x| (s + x, n + 1));
     if n == 0 {
         f64::NAN
     } else {
@@ -154,10 +156,22 @@ fn run_pipeline(
         let mut seg = AllCloth {
             reason: "requested".into(),
         };
-        fit_sequence_with(model, truth.sequence(), &options, &mut seg, &mut NoPipelineProgress)
+        fit_sequence_with(
+            model,
+            truth.sequence(),
+            &options,
+            &mut seg,
+            &mut NoPipelineProgress,
+        )
     } else {
         let mut seg = truth.labels();
-        fit_sequence_with(model, truth.sequence(), &options, &mut seg, &mut NoPipelineProgress)
+        fit_sequence_with(
+            model,
+            truth.sequence(),
+            &options,
+            &mut seg,
+            &mut NoPipelineProgress,
+        )
     }
     .expect("the pipeline fits a synthetic sequence");
     let s = score(model, &result, truth);

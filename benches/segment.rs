@@ -8,8 +8,8 @@
 //! than it would off a cloth alignment).
 
 use bodyfuse::eval::SegmentationScore;
-use bodyfuse::random::SplitMix;
 use bodyfuse::model::default_model::default_model;
+use bodyfuse::random::SplitMix;
 use bodyfuse::segment::{
     segment_sequence, Colours, FrameColours, SegmentOptions, Segmentation, UNATTACHED,
 };

@@ -7,8 +7,8 @@
 //! It is the naked body, so loose cloth stands off it more than it would off a cloth alignment.
 
 use bodyfuse::eval::SegmentationScore;
-use bodyfuse::random::SplitMix;
 use bodyfuse::model::default_model::default_model;
+use bodyfuse::random::SplitMix;
 use bodyfuse::segment::*;
 use bodyfuse::synth::scanner::ScannerConfig;
 use bodyfuse::synth::{Generator, SynthConfig, SynthFrame};

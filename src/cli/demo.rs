@@ -88,7 +88,12 @@ pub fn run(args: &DemoArgs) -> Result<(), String> {
         json: false,
     })?;
     eprintln!("demo: evaluating against the ground truth");
-    let eval = Eval::try_parse_from(["eval".to_string(), path(&fitted), "--gt".into(), path(&scans)])
-        .map_err(|e| e.to_string())?;
+    let eval = Eval::try_parse_from([
+        "eval".to_string(),
+        path(&fitted),
+        "--gt".into(),
+        path(&scans),
+    ])
+    .map_err(|e| e.to_string())?;
     super::eval::run(&eval.args)
 }

@@ -232,7 +232,10 @@ fn summary(result: &SequenceResult, out: &Path) -> String {
         t.alignment, t.segmentation, t.poses, t.fusion_scan, t.fusion_shape, t.tracking, t.total, result.threads
     );
     if !result.warnings.is_empty() {
-        s += &format!("{} warning(s), listed in result.json\n", result.warnings.len());
+        s += &format!(
+            "{} warning(s), listed in result.json\n",
+            result.warnings.len()
+        );
     }
     s
 }
@@ -266,7 +269,8 @@ pub fn run(args: &FitArgs) -> Result<(), String> {
     let model = load(&args.model)?;
     let sequence = read_sequence(args)?;
     let mut display = Display::new();
-    let result = fit_sequence(&model, sequence, &options, &mut display).map_err(|e| e.to_string())?;
+    let result =
+        fit_sequence(&model, sequence, &options, &mut display).map_err(|e| e.to_string())?;
     write_outputs(&model, &result, &args.output)?;
     if args.json {
         let json = serde_json::to_string_pretty(&result_json(&model, &result))

@@ -173,7 +173,8 @@ mod tests {
     fn vertex_anchor_matches_finite_differences() {
         let model = default_model();
         let d = model.data();
-        let topology = MeshTopology::new(&TriMesh::new(d.template.clone(), d.triangles.clone()).unwrap());
+        let topology =
+            MeshTopology::new(&TriMesh::new(d.template.clone(), d.triangles.clone()).unwrap());
         let k = model.n_shape();
         let beta: Vec<f64> = (0..k).map(|i| 0.3 * ((i as f64) * 0.7).sin()).collect();
         let mut t = shaped_vertices(model, &beta);
@@ -193,7 +194,14 @@ mod tests {
 
         let mut gt = vec![DVec3::ZERO; t.len()];
         let mut gb = vec![0.0; k];
-        c.evaluate(model, &t, &beta, &CouplingTarget::Model, Some(&mut gt), Some(&mut gb));
+        c.evaluate(
+            model,
+            &t,
+            &beta,
+            &CouplingTarget::Model,
+            Some(&mut gt),
+            Some(&mut gb),
+        );
         let h = 1e-6;
         for &i in &[0usize, 5000, 13000] {
             for a in 0..3 {
@@ -201,7 +209,11 @@ mod tests {
                 tp[i][a] += h;
                 tm[i][a] -= h;
                 let fd = (energy(&mut c, &tp, &beta) - energy(&mut c, &tm, &beta)) / (4.0 * h);
-                assert!((fd - gt[i][a]).abs() < 1e-6 * (1.0 + fd.abs()), "T {i} {a}: {fd} vs {}", gt[i][a]);
+                assert!(
+                    (fd - gt[i][a]).abs() < 1e-6 * (1.0 + fd.abs()),
+                    "T {i} {a}: {fd} vs {}",
+                    gt[i][a]
+                );
             }
         }
         for kk in [0, k - 1] {
@@ -209,7 +221,11 @@ mod tests {
             bp[kk] += h;
             bm[kk] -= h;
             let fd = (energy(&mut c, &t, &bp) - energy(&mut c, &t, &bm)) / (4.0 * h);
-            assert!((fd - gb[kk]).abs() < 1e-5 * (1.0 + fd.abs()), "beta {kk}: {fd} vs {}", gb[kk]);
+            assert!(
+                (fd - gb[kk]).abs() < 1e-5 * (1.0 + fd.abs()),
+                "beta {kk}: {fd} vs {}",
+                gb[kk]
+            );
         }
         // Constant blocks: the anchor adds lambda anchor w_i^2 to the diagonal.
         let i = 42;
@@ -224,7 +240,10 @@ mod tests {
         for a in 0..3 {
             let fd = (gt2[i][a] - gt[i][a]) / h;
             let block = c.shape_block[3 * k * i + a * k + kk];
-            assert!((fd - block).abs() < 1e-5 * (1.0 + fd.abs()), "{fd} vs {block}");
+            assert!(
+                (fd - block).abs() < 1e-5 * (1.0 + fd.abs()),
+                "{fd} vs {block}"
+            );
         }
     }
 }

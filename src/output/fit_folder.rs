@@ -55,7 +55,10 @@ pub fn fit_output_files(
             mesh_ply(body, tris, c, &[&body_comment])?,
         );
         if let Some(a) = &f.alignment {
-            let comment = format!("bodyfuse cloth alignment (section 4.2), posed, frame {}", f.stem);
+            let comment = format!(
+                "bodyfuse cloth alignment (section 4.2), posed, frame {}",
+                f.stem
+            );
             add(
                 format!("frames/{}.alignment.ply", f.stem),
                 mesh_ply(&a.posed, tris, c, &[&comment])?,

@@ -31,7 +31,11 @@ pub fn colour_scale_mm(scan: &FusionScan) -> f64 {
 
 /// Blue (0) through green (1/2) to red (1).
 pub fn heat_colour(t: f64) -> [u8; 4] {
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 1.0 };
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
     let byte = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
     let (r, g, b) = if t < 0.5 {
         (0.0, 2.0 * t, 1.0 - 2.0 * t)

@@ -21,6 +21,7 @@ use crate::fit::{
     InitOptions, Objective, Problem, SolverOptions, Workspace,
 };
 use crate::geometry::{SurfaceIndex, TriMesh};
+use crate::model::shape::shaped_vertices;
 use crate::model::{BodyModel, PosedBody};
 use glam::DVec3;
 
@@ -128,7 +129,13 @@ fn align_frame(
     let mut first_failure = None;
     if let Some(prev) = previous {
         let o = &options.alignment;
-        match alternate(model, &scan, prev.clone(), o.rounds, options, ws, relay) {
+        let started = from_previous(model, &scan, prev, options, ws, relay);
+        let fitted = started.and_then(|(state, its)| {
+            let mut fit = alternate(model, &scan, state, o.rounds, options, ws, relay)?;
+            fit.iterations += its;
+            Ok(fit)
+        });
+        match fitted {
             Ok(fit) => match accept(model, fit, &scan, options) {
                 Ok(mut a) => {
                     a.seconds = clock.elapsed();
@@ -170,6 +177,71 @@ struct Fitted {
     state: FitState,
     energies: Energies,
     iterations: usize,
+}
+
+/// The start of a frame from the previous frame's state: a model-only fit (beta, theta,
+/// translation; every point skin) from the previous pose, so that the whole pose change between
+/// the frames is taken by the articulated model, which cannot absorb it; then the previous
+/// template's cloth detail `T_cloth^{k-1} - M(beta^{k-1}, 0)` carried onto the new shape.
+/// Starting the alternation from the previous template and pose directly lets the template
+/// absorb the part of a large pose change that a few pose steps do not take (measured on the
+/// synthetic sequences: root rotations off by 10 degrees or more, joints by 40 mm). With
+/// [`AlignmentOptions::restart_each_frame`](super::AlignmentOptions) the automatic
+/// initialisation's model-only fit competes with it and the lower energy wins: a local fit from
+/// the previous pose misses limbs that moved far between sparse frames.
+fn from_previous(
+    model: &BodyModel,
+    scan: &FitScan,
+    previous: &FitState,
+    options: &PipelineOptions,
+    ws: &mut Workspace,
+    relay: &mut FitRelay,
+) -> Result<(FitState, usize), FitError> {
+    let o = &options.alignment;
+    let mut state = FitState {
+        template: None,
+        beta: previous.beta.clone(),
+        pose: previous.pose.clone(),
+    };
+    let sub = scan.subsample(o.model_only_points);
+    let problem = Problem {
+        model,
+        scan: &sub,
+        objective: objective(options),
+        free: FreeVariables::model_only(model),
+        stage: ALIGNMENT_STEP,
+    };
+    let mut iterations = minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?
+        .iterations
+        .len();
+    if o.restart_each_frame {
+        let (mut fresh, report) = initialise(model, scan, &InitOptions::default(), ws, relay)?;
+        iterations += report
+            .stages
+            .iter()
+            .map(|s| s.iterations.len())
+            .sum::<usize>();
+        iterations += minimize(&problem, &mut fresh, &o.model_only_solver, ws, relay)?
+            .iterations
+            .len();
+        let previous_energy = ws.evaluate(&problem, &state)?.total();
+        if ws.evaluate(&problem, &fresh)?.total() < previous_energy {
+            state = fresh;
+        }
+    }
+    let template = match &previous.template {
+        Some(t) => {
+            let old = shaped_vertices(model, &previous.beta);
+            let new = shaped_vertices(model, &state.beta);
+            t.iter()
+                .zip(old.iter().zip(&new))
+                .map(|(t, (o, n))| *n + (*t - *o))
+                .collect()
+        }
+        None => shaped_vertices(model, &state.beta),
+    };
+    state.template = Some(template);
+    Ok((state, iterations))
 }
 
 /// The automatic initialisation, a model-only fit (beta, theta, translation), then
@@ -331,7 +403,11 @@ pub fn median_distance(
         .subsample(count)
         .points()
         .iter()
-        .map(|&p| index.closest_point(p).map_or(f64::INFINITY, |c| c.distance()))
+        .map(|&p| {
+            index
+                .closest_point(p)
+                .map_or(f64::INFINITY, |c| c.distance())
+        })
         .collect();
     if d.is_empty() {
         return Ok(f64::INFINITY);

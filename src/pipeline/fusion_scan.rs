@@ -169,6 +169,9 @@ mod tests {
         let verts = [DVec3::ZERO, DVec3::X];
         let scan = [DVec3::new(0.0, 0.005, 0.0)];
         assert_eq!(observed_vertices(&verts, &scan, 0.01), [true, false]);
-        assert_eq!(observed_vertices(&verts, &scan, f64::INFINITY), [true, true]);
+        assert_eq!(
+            observed_vertices(&verts, &scan, f64::INFINITY),
+            [true, true]
+        );
     }
 }

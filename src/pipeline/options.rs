@@ -109,6 +109,10 @@ pub struct AlignmentOptions {
     pub alternate: bool,
     /// Rounds for a frame started from the initialisation.
     pub first_rounds: usize,
+    /// For every frame after the first, also fit the model from the automatic initialisation
+    /// and keep whichever model-only fit (from it or from the previous frame) has the lower
+    /// energy before the rounds start.
+    pub restart_each_frame: bool,
     /// Solver limits of a round's pose step.
     pub pose_solver: SolverOptions,
     /// Solver limits of a round's template step.
@@ -134,6 +138,7 @@ impl Default for AlignmentOptions {
             rounds: 3,
             alternate: true,
             first_rounds: 5,
+            restart_each_frame: true,
             pose_solver: limits(3),
             template_solver: limits(3),
             max_median_distance: 0.01,
@@ -210,6 +215,9 @@ pub struct TrackingOptions {
     /// lambda_cpl of Eq. 8 relative to the pipeline's lambda_cpl: how firmly the detailed
     /// shapes hold to T_Fu.
     pub coupling_scale: f64,
+    /// Whether theta and the translation stay free with `T_Est^k` after the pose-only step
+    /// (Eq. 8 as written); off by default, see `super::tracking`.
+    pub free_pose: bool,
     /// Points of the pose-only start.
     pub pose_points: usize,
     /// Its solver limits.
@@ -226,6 +234,7 @@ impl Default for TrackingOptions {
     fn default() -> Self {
         Self {
             coupling_scale: 10.0,
+            free_pose: false,
             pose_points: 10_000,
             pose_solver: SolverOptions {
                 max_iterations: 6,

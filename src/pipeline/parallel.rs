@@ -64,8 +64,8 @@ where
     F: Fn(usize, &mut EventSink) -> T + Sync,
 {
     use rayon::prelude::*;
-    use std::sync::atomic::{AtomicBool, Ordering};
     use std::ops::ControlFlow;
+    use std::sync::atomic::{AtomicBool, Ordering};
     use std::sync::mpsc;
 
     let cancel = AtomicBool::new(false);

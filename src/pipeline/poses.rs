@@ -10,8 +10,8 @@ use super::options::PipelineOptions;
 use super::progress::FitRelay;
 use crate::fit::skin_weight::set_skin_weights_from_alignment;
 use crate::fit::{
-    minimize, FitError, FitScan, FitStage, FitState, FreeVariables, Objective, PointLabel,
-    Problem, Workspace,
+    minimize, FitError, FitScan, FitStage, FitState, FreeVariables, Objective, PointLabel, Problem,
+    Workspace,
 };
 use crate::geometry::TriMesh;
 use crate::model::BodyModel;

@@ -305,8 +305,10 @@ pub fn fit_sequence_with(
         stage: PipelineStage::Tracking,
         frames: aligned.len(),
     })?;
-    let tracked: Vec<Result<TrackedFrame, String>> =
-        for_each_frame(aligned.len(), &mut rec, |j, sink| {
+    let tracked: Vec<Result<TrackedFrame, String>> = for_each_frame(
+        aligned.len(),
+        &mut rec,
+        |j, sink| {
             let k = aligned[j];
             if sink(PipelineEvent::FrameStarted {
                 stage: PipelineStage::Tracking,
@@ -348,7 +350,8 @@ pub fn fit_sequence_with(
                     Err(e.to_string())
                 }
             }
-        })?;
+        },
+    )?;
     timings.tracking = clock.elapsed();
     rec.send(PipelineEvent::StageFinished {
         stage: PipelineStage::Tracking,
@@ -382,7 +385,10 @@ pub fn fit_sequence_with(
                     Ok(t) => result.tracking = Some(t),
                     Err(why) => {
                         result.status = FrameStatus::TrackingFailed(why);
-                        let pose = result.model_only.as_ref().map_or(&a.state.pose, |m| &m.pose);
+                        let pose = result
+                            .model_only
+                            .as_ref()
+                            .map_or(&a.state.pose, |m| &m.pose);
                         result.tracking = Some(fallback_body(model, pose, &fusion_shape));
                     }
                 }

@@ -52,7 +52,10 @@ impl SequenceLabels {
 
     /// Whether no point is skin.
     pub fn is_all_cloth(&self) -> bool {
-        self.points.iter().flatten().all(|&l| l == PointLabel::Cloth)
+        self.points
+            .iter()
+            .flatten()
+            .all(|&l| l == PointLabel::Cloth)
     }
 
     /// The fraction of scan points labelled skin.
@@ -184,7 +187,13 @@ pub fn vertex_labels(
     let cloth = alignment_cloth_vertices(alignment, &scan).map_err(|e| e.to_string())?;
     Ok(cloth
         .into_iter()
-        .map(|c| if c { PointLabel::Cloth } else { PointLabel::Skin })
+        .map(|c| {
+            if c {
+                PointLabel::Cloth
+            } else {
+                PointLabel::Skin
+            }
+        })
         .collect())
 }
 

@@ -2,9 +2,13 @@
 //! shape `T_Fu` instead of the shape space (`E_cpl(T_Est, T_Fu)`), optimised with `theta_k`
 //! (and the translation) on the frame's scan with its skin/cloth labels; beta stays the fusion's.
 //!
-//! Steps: the pose alone on `T_Fu` from the frame's model-only pose (`super::poses`), then
-//! `T_Est^k` and `theta_k` on a subsample, then on every point. g (Eq. 3) comes from the frame's
-//! alignment (Fig. 3).
+//! Steps: the pose alone on `T_Fu` from the frame's model-only pose (`super::poses`), with
+//! E_fit at the wide scale of a fixed template; then `T_Est^k` at that pose (and `theta_k` too
+//! with [`TrackingOptions::free_pose`](super::TrackingOptions)) on a subsample, then on every
+//! point. Freeing theta with `T_Est^k` lets the pose drift while the template compensates under
+//! the narrow free-form scale (on the synthetic shortlong sequence: joint errors 7 -> 10 mm,
+//! detailed bodies 4.2 -> 6.8 mm), as in the single-frame fit (`docs/fitting.md`). g (Eq. 3)
+//! comes from the frame's alignment (Fig. 3).
 
 use super::alignment::FrameAlignment;
 use super::fusion_shape::FusionShape;
@@ -96,7 +100,15 @@ pub fn track_frame(
             .iterations
             .len();
     }
-    let free = FreeVariables::tracking(model);
+    let free = if o.free_pose {
+        FreeVariables::tracking(model)
+    } else {
+        FreeVariables {
+            pose: 0,
+            translation: false,
+            ..FreeVariables::tracking(model)
+        }
+    };
     if o.subsample > 0 && o.subsample < scan.len() {
         let sub = scan.subsample(o.subsample);
         let problem = Problem {
