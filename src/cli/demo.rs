@@ -31,6 +31,9 @@ pub struct DemoArgs {
     /// Worker threads for independent frames (default: every core).
     #[arg(long)]
     threads: Option<usize>,
+    /// Fit with every point as cloth, ignoring the scans' colours.
+    #[arg(long)]
+    all_cloth: bool,
 }
 
 /// The other subcommands' arguments, parsed from words (their fields are their own).
@@ -79,7 +82,7 @@ pub fn run(args: &DemoArgs) -> Result<(), String> {
         inputs: vec![scans.clone()],
         output: fitted.clone(),
         model: None,
-        all_cloth: false,
+        all_cloth: args.all_cloth,
         units: Choice::Auto,
         up: Choice::Auto,
         frames: FrameSelection::ALL,

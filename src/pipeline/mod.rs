@@ -3,7 +3,7 @@
 //!
 //! One file per stage, data flowing one way: [`input`] (named scans, `--frames` [`frames`],
 //! one convention for the sequence), [`alignment`] (section 4.2's cloth alignment),
-//! [`segmentation`] (the skin/cloth hook), [`poses`] (model-only poses to unpose the
+//! [`segmentation`] (the skin/cloth hook, [`colour`] its colour segmenter), [`poses`] (model-only poses to unpose the
 //! alignments with), [`fusion_scan`] (Fig. 2c), [`fusion_shape`]
 //! (Eq. 7), [`tracking`] (Eq. 8, frames in parallel through [`parallel`]), and [`runner`]'s
 //! [`fit_sequence`] tying them together with [`progress`] events and cancellation; [`result`]
@@ -12,6 +12,7 @@
 //! `fit` output folder's bytes.
 
 pub mod alignment;
+pub mod colour;
 pub mod error;
 pub mod frames;
 pub mod fusion_scan;
@@ -27,6 +28,7 @@ pub mod segmentation;
 pub mod tracking;
 
 pub use alignment::{AlignmentStart, FrameAlignment};
+pub use colour::ColourSegmenter;
 pub use error::PipelineError;
 pub use frames::FrameSelection;
 pub use fusion_scan::{FusionScan, FusionScanOptions};

@@ -8,7 +8,7 @@
 use super::alignment::FrameAlignment;
 use super::options::PipelineOptions;
 use super::progress::FitRelay;
-use crate::fit::skin_weight::set_skin_weights_from_alignment;
+use super::segmentation::set_skin_weights;
 use crate::fit::{
     minimize, FitError, FitScan, FitStage, FitState, FreeVariables, Objective, PointLabel, Problem,
     Workspace,
@@ -25,6 +25,7 @@ pub fn body_pose(
     model: &BodyModel,
     points: &[DVec3],
     labels: &[PointLabel],
+    vertex_labels: &[PointLabel],
     alignment: &FrameAlignment,
     options: &PipelineOptions,
     relay: &mut FitRelay,
@@ -33,7 +34,7 @@ pub fn body_pose(
     let mut scan = FitScan::new(points, Some(labels))?.subsample(o.points);
     if scan.skin_count() > 0 {
         let mesh = TriMesh::new(alignment.posed.clone(), model.data().triangles.clone())?;
-        set_skin_weights_from_alignment(&mut scan, &mesh, &options.skin_weight)?;
+        set_skin_weights(&mut scan, &mesh, vertex_labels, &options.skin_weight)?;
     }
     let mut state = FitState {
         template: None,

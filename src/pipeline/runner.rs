@@ -22,20 +22,17 @@ use crate::model::unpose::unpose_vertices;
 use crate::model::{BodyModel, PosedBody, Template};
 use std::ops::ControlFlow;
 
-/// Fits a sequence with the default segmentation (every point cloth without colour or with
-/// [`PipelineOptions::all_cloth`]).
+/// Fits a sequence with the default segmentation: skin/cloth from colour
+/// ([`super::ColourSegmenter`]), every point cloth without colour or with
+/// [`PipelineOptions::all_cloth`].
 pub fn fit_sequence(
     model: &BodyModel,
     sequence: ScanSequence,
     options: &PipelineOptions,
     progress: &mut dyn PipelineProgress,
 ) -> Result<SequenceResult, PipelineError> {
-    let any_colour = sequence
-        .files
-        .iter()
-        .any(|f| f.scan.ply.mesh.colors.is_some());
-    let mut segmenter = default_segmenter(options.all_cloth, any_colour);
-    fit_sequence_with(model, sequence, options, &mut segmenter, progress)
+    let mut segmenter = default_segmenter(options.all_cloth);
+    fit_sequence_with(model, sequence, options, segmenter.as_mut(), progress)
 }
 
 /// Forwards events and keeps every warning.
@@ -205,6 +202,7 @@ pub fn fit_sequence_with(
             model,
             &frames[k].points,
             &labels.points[j],
+            &labels.vertices[j],
             aligned_state(k),
             options,
             &mut relay,
@@ -324,6 +322,7 @@ pub fn fit_sequence_with(
                 model,
                 &frames[k].points,
                 &labels.points[j],
+                &labels.vertices[j],
                 aligned_state(k),
                 &unposing_states[j].pose,
                 &fusion_shape,

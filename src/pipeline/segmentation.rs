@@ -3,8 +3,12 @@
 //! alignments. Without colour, or when asked (`--all-cloth`), every point is cloth (the paper's
 //! all-cloth mode, section 6.2). The fusion scan's labels are the alignment vertices' labels.
 
-use crate::fit::skin_weight::alignment_cloth_vertices;
-use crate::fit::{FitScan, PointLabel};
+use super::colour::ColourSegmenter;
+use crate::fit::skin_weight::{
+    alignment_cloth_vertices, propagate_skin_weights, vertex_skin_weights, SkinWeightOptions,
+};
+use crate::fit::{FitError, FitScan, PointLabel};
+use crate::geometry::{MeshTopology, TriMesh};
 use crate::model::BodyModel;
 use glam::DVec3;
 
@@ -197,17 +201,47 @@ pub fn vertex_labels(
         .collect())
 }
 
-/// The segmenter [`super::fit_sequence`] uses: every point cloth when asked or when no frame has
-/// colour; otherwise (until the colour segmentation is built in) every point cloth too, saying so.
-pub fn default_segmenter(all_cloth: bool, any_colour: bool) -> AllCloth {
-    let reason = if all_cloth {
-        "requested"
-    } else if !any_colour {
-        "no colour"
+/// g (Eq. 3, Fig. 3) of every skin point of `scan`: the logistic of the geodesic distance, over
+/// the posed alignment `alignment`, from the frame's cloth vertices (`vertex_labels`, as the
+/// segmentation labelled them), propagated to the points by nearest vertex.
+pub fn set_skin_weights(
+    scan: &mut FitScan,
+    alignment: &TriMesh,
+    vertex_labels: &[PointLabel],
+    options: &SkinWeightOptions,
+) -> Result<(), FitError> {
+    let skin = scan.skin_count();
+    if skin == 0 {
+        return Ok(());
+    }
+    let cloth: Vec<bool> = vertex_labels
+        .iter()
+        .map(|&l| l == PointLabel::Cloth)
+        .collect();
+    if cloth.len() != alignment.positions().len() {
+        return Err(FitError::Invalid(format!(
+            "{} vertex labels for an alignment of {} vertices",
+            cloth.len(),
+            alignment.positions().len()
+        )));
+    }
+    if !cloth.iter().any(|&c| c) {
+        // No cloth anywhere: g = 1 (the geodesic distance to cloth is infinite).
+        return scan.set_skin_weights(vec![1.0; skin]);
+    }
+    let topology = MeshTopology::new(alignment);
+    let g = vertex_skin_weights(alignment, &topology, &cloth, options)?;
+    propagate_skin_weights(scan, alignment.positions(), &g)
+}
+
+/// The segmenter [`super::fit_sequence`] uses: every point cloth when asked; otherwise the
+/// colour segmentation ([`ColourSegmenter`]), itself all cloth when no frame has colour.
+pub fn default_segmenter(all_cloth: bool) -> Box<dyn Segmenter> {
+    if all_cloth {
+        Box::new(AllCloth {
+            reason: "requested".into(),
+        })
     } else {
-        "no colour segmentation in this build"
-    };
-    AllCloth {
-        reason: reason.into(),
+        Box::new(ColourSegmenter::default())
     }
 }

@@ -8,14 +8,14 @@
 //! point. Freeing theta with `T_Est^k` lets the pose drift while the template compensates under
 //! the narrow free-form scale (on the synthetic shortlong sequence: joint errors 7 -> 10 mm,
 //! detailed bodies 4.2 -> 6.8 mm), as in the single-frame fit (`docs/fitting.md`). g (Eq. 3)
-//! comes from the frame's alignment (Fig. 3).
+//! comes from the frame's alignment and its segmented cloth vertices (Fig. 3).
 
 use super::alignment::FrameAlignment;
 use super::fusion_shape::FusionShape;
 use super::options::PipelineOptions;
 use super::progress::FitRelay;
+use super::segmentation::set_skin_weights;
 use crate::fit::progress::Stopwatch;
-use crate::fit::skin_weight::set_skin_weights_from_alignment;
 use crate::fit::{
     minimize, CouplingTarget, Energies, FitError, FitScan, FitStage, FitState, FreeVariables,
     Objective, PointLabel, Problem, Workspace,
@@ -47,12 +47,13 @@ pub const TRACKING_POSE: FitStage = FitStage::Custom("tracking pose");
 pub const TRACKING_FREE_FORM: FitStage = FitStage::Custom("tracking free-form");
 
 /// Solves Eq. 8 for one frame: `points` (internal frame) with `labels`, started from `pose`,
-/// coupled to `fusion`; g (Eq. 3) from the frame's `alignment`.
+/// coupled to `fusion`; g (Eq. 3) from the frame's `alignment` and its `vertex_labels`.
 #[allow(clippy::too_many_arguments)]
 pub fn track_frame(
     model: &BodyModel,
     points: &[DVec3],
     labels: &[PointLabel],
+    vertex_labels: &[PointLabel],
     alignment: &FrameAlignment,
     pose: &Pose,
     fusion: &FusionShape,
@@ -63,7 +64,7 @@ pub fn track_frame(
     let mut scan = FitScan::new(points, Some(labels))?;
     if scan.skin_count() > 0 {
         let mesh = TriMesh::new(alignment.posed.clone(), model.data().triangles.clone())?;
-        set_skin_weights_from_alignment(&mut scan, &mesh, &options.skin_weight)?;
+        set_skin_weights(&mut scan, &mesh, vertex_labels, &options.skin_weight)?;
     }
     let mut weights = options.weights;
     weights.coupling *= options.tracking.coupling_scale;
