@@ -166,3 +166,44 @@ pub fn score(model: &BodyModel, result: &SequenceResult, truth: &Synthetic) -> S
         frames,
     }
 }
+
+/// Mean over fitted frames of the error of the model-only bodies (beta, theta, translation: the
+/// baseline of earlier methods), in mm.
+pub fn model_only_mm(model: &BodyModel, result: &SequenceResult, truth: &Synthetic) -> f64 {
+    let errors: Vec<f64> = result
+        .fitted()
+        .filter_map(|f| {
+            let state = f.model_only.as_ref()?;
+            let gt = truth.frame(&f.stem)?;
+            let body = bodyfuse::model::PosedBody::new(
+                model,
+                bodyfuse::model::Template::Model,
+                &state.beta,
+                &state.pose,
+            );
+            Some(error_mm(model, &body.vertices, &gt.body))
+        })
+        .collect();
+    errors.iter().sum::<f64>() / errors.len().max(1) as f64
+}
+
+/// Mean over fitted frames of the error of the fusion shape posed with each frame's tracked
+/// pose (Table 1's "fusion mesh": the one shape of the sequence, in every frame), in mm.
+pub fn fusion_posed_mm(model: &BodyModel, result: &SequenceResult, truth: &Synthetic) -> f64 {
+    let fusion = &result.fusion_shape;
+    let errors: Vec<f64> = result
+        .fitted()
+        .filter_map(|f| {
+            let t = f.tracking.as_ref()?;
+            let gt = truth.frame(&f.stem)?;
+            let body = bodyfuse::model::PosedBody::new(
+                model,
+                bodyfuse::model::Template::FreeForm(&fusion.template),
+                &fusion.beta,
+                &t.state.pose,
+            );
+            Some(error_mm(model, &body.vertices, &gt.body))
+        })
+        .collect();
+    errors.iter().sum::<f64>() / errors.len().max(1) as f64
+}

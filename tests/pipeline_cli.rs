@@ -1,0 +1,96 @@
+//! `bodyfuse fit` end to end on a tiny synthetic sequence written in metres: the output folder
+//! of DESIGN.md, `--frames` selection, outputs in the input's units.
+#![cfg(not(target_arch = "wasm32"))]
+
+use bodyfuse::io::ply::{read_ply, write_ply_to_vec, Format};
+use std::path::Path;
+use std::process::Command;
+
+fn run(args: &[&str]) -> (bool, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_bodyfuse"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Rewrites every scan of `dir` from millimetres to metres.
+fn to_metres(dir: &Path) -> Vec<String> {
+    let mut stems = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "ply") {
+            let mut ply = read_ply(&std::fs::read(&path).unwrap()).unwrap();
+            for p in &mut ply.mesh.positions {
+                *p /= 1000.0;
+            }
+            let bytes = write_ply_to_vec(&ply.mesh, Format::BinaryLittleEndian, &[]).unwrap();
+            std::fs::write(&path, bytes).unwrap();
+            let name = path.file_name().unwrap().to_string_lossy().into_owned();
+            stems.push(name.trim_end_matches(".ply").to_string());
+        }
+    }
+    stems.sort();
+    stems
+}
+
+#[test]
+fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
+    let dir = tempfile::tempdir().unwrap();
+    let scans = dir.path().join("scans");
+    let out = dir.path().join("fit");
+    let s = |p: &Path| p.to_string_lossy().into_owned();
+    let (ok, err) = run(&[
+        "synth",
+        "-o",
+        &s(&scans),
+        "--frames",
+        "3",
+        "--points",
+        "4000",
+        "--outfit",
+        "soccer",
+    ]);
+    assert!(ok, "{err}");
+    let stems = to_metres(&scans);
+    assert_eq!(stems.len(), 3);
+    let (ok, err) = run(&["fit", &s(&scans), "-o", &s(&out), "--frames", "0:3:2"]);
+    assert!(ok, "{err}");
+    for f in [
+        "fusion_shape.ply",
+        "fusion_scan.ply",
+        "result.glb",
+        "result.json",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing; {err}");
+    }
+    for (k, stem) in stems.iter().enumerate() {
+        let body = out.join(format!("frames/{stem}.body.ply"));
+        let alignment = out.join(format!("frames/{stem}.alignment.ply"));
+        assert_eq!(body.is_file(), k != 1, "{}", body.display());
+        assert_eq!(alignment.is_file(), k != 1, "{}", alignment.display());
+        if k == 1 {
+            continue;
+        }
+        let mesh = read_ply(&std::fs::read(&body).unwrap()).unwrap().mesh;
+        let ys = mesh.positions.iter().map(|p| p.y);
+        let height = ys.clone().fold(f32::MIN, f32::max) - ys.fold(f32::MAX, f32::min);
+        assert!(
+            (1.4..2.1).contains(&height),
+            "height {height} (metres expected)"
+        );
+        assert!(!mesh.triangles.is_empty());
+    }
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("result.json")).unwrap()).unwrap();
+    assert_eq!(json["convention"]["units"], "m", "{}", json["convention"]);
+    assert_eq!(json["frames"].as_array().map(Vec::len), Some(2));
+    let glb = std::fs::read(out.join("result.glb")).unwrap();
+    assert_eq!(&glb[..4], b"glTF");
+    let (ok, err) = run(&["fit", &s(&dir.path().join("nothing")), "-o", &s(&out)]);
+    assert!(!ok);
+    assert!(err.contains("nothing"), "{err}");
+}

@@ -1,0 +1,138 @@
+//! The sequence pipeline (section 4) on tiny synthetic sequences: accuracy against the ground
+//! truth with colour segmentation and all-cloth, determinism, unreadable frames and frames that
+//! cannot be aligned.
+#![cfg(not(target_arch = "wasm32"))]
+
+mod pipeline_common;
+
+use bodyfuse::model::default_model::default_model;
+use bodyfuse::pipeline::{
+    fit_sequence, FrameSelection, FrameStatus, NoPipelineProgress, PipelineOptions, ScanSequence,
+    SequenceResult,
+};
+use pipeline_common::*;
+use std::sync::OnceLock;
+
+const POINTS: usize = 5000;
+
+fn truth() -> &'static Synthetic {
+    static T: OnceLock<Synthetic> = OnceLock::new();
+    T.get_or_init(|| synthetic(default_model(), "shortlong", "hips", 3, POINTS, 7))
+}
+
+fn fit(sequence: ScanSequence, all_cloth: bool) -> SequenceResult {
+    let options = PipelineOptions {
+        all_cloth,
+        ..PipelineOptions::default()
+    };
+    fit_sequence(default_model(), sequence, &options, &mut NoPipelineProgress).unwrap()
+}
+
+fn colour_fit() -> &'static SequenceResult {
+    static R: OnceLock<SequenceResult> = OnceLock::new();
+    R.get_or_init(|| fit(truth().sequence(), false))
+}
+
+#[test]
+fn colour_segmentation_gives_accurate_detailed_bodies() {
+    let model = default_model();
+    let r = colour_fit();
+    assert_eq!(r.segmentation_mode, "colour");
+    assert!(r.skin_fraction > 0.05, "skin {:.3}", r.skin_fraction);
+    assert!(r.frames.iter().all(|f| f.status == FrameStatus::Fitted));
+    let s = score(model, r, truth());
+    let fusion = fusion_posed_mm(model, r, truth());
+    let baseline = model_only_mm(model, r, truth());
+    eprintln!(
+        "colour: detailed {:.2} mm, fusion posed {:.2}, canonical {:.2}, model-only {:.2}",
+        s.detailed_mm, fusion, s.fusion_mm, baseline
+    );
+    assert!(s.detailed_mm < 5.0, "detailed {:.2} mm", s.detailed_mm);
+    assert!(fusion < 5.5, "fusion posed {:.2} mm", fusion);
+    assert!(s.fusion_mm < 8.0, "fusion canonical {:.2} mm", s.fusion_mm);
+}
+
+#[test]
+fn all_cloth_is_accurate_too() {
+    let model = default_model();
+    let r = fit(truth().sequence(), true);
+    assert_eq!(r.segmentation_mode, "all-cloth (requested)");
+    assert_eq!(r.skin_fraction, 0.0);
+    let s = score(model, &r, truth());
+    let fusion = fusion_posed_mm(model, &r, truth());
+    eprintln!(
+        "all-cloth: detailed {:.2} mm, fusion posed {:.2}, canonical {:.2}",
+        s.detailed_mm, fusion, s.fusion_mm
+    );
+    assert!(s.detailed_mm < 5.5, "detailed {:.2} mm", s.detailed_mm);
+    assert!(fusion < 6.0, "fusion posed {:.2} mm", fusion);
+}
+
+#[test]
+fn the_same_input_gives_the_same_result() {
+    let a = colour_fit();
+    let b = fit(truth().sequence(), false);
+    assert_eq!(a.fusion_shape.template, b.fusion_shape.template);
+    for (fa, fb) in a.frames.iter().zip(&b.frames) {
+        assert_eq!(fa.body(), fb.body(), "{}", fa.stem);
+    }
+}
+
+#[test]
+fn an_unreadable_frame_is_reported_and_the_others_fitted() {
+    let mut files = truth().files();
+    files.truncate(2);
+    files.insert(
+        1,
+        (
+            "broken.000001.ply".into(),
+            b"ply\nformat nonsense\n".to_vec(),
+        ),
+    );
+    let r = fit(ScanSequence::from_bytes(files, FrameSelection::ALL), true);
+    assert_eq!(r.rejected.len(), 1);
+    assert!(
+        r.warnings.iter().any(|w| w.contains("broken.000001.ply")),
+        "{:?}",
+        r.warnings
+    );
+    assert_eq!(r.fitted().count(), 2);
+}
+
+/// A scan of a flat board the body's height: readable, but no body explains it.
+fn board_ply(points: usize) -> Vec<u8> {
+    let side = (points as f64).sqrt().ceil() as usize;
+    let mut text = format!(
+        "ply\nformat ascii 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\nend_header\n",
+        side * side
+    );
+    for i in 0..side {
+        for j in 0..side {
+            let x = -600.0 + 1200.0 * i as f64 / side as f64;
+            let y = 1750.0 * j as f64 / side as f64;
+            text.push_str(&format!("{x} {y} 0\n"));
+        }
+    }
+    text.into_bytes()
+}
+
+#[test]
+fn a_frame_that_cannot_be_aligned_is_skipped_with_a_warning() {
+    let mut files = truth().files();
+    files[1].1 = board_ply(POINTS);
+    let r = fit(ScanSequence::from_bytes(files, FrameSelection::ALL), true);
+    let name = &r.frames[1].name;
+    assert!(
+        matches!(r.frames[1].status, FrameStatus::Skipped(_)),
+        "{:?}",
+        r.frames[1].status
+    );
+    assert!(
+        r.warnings.iter().any(|w| w.contains(name.as_str())),
+        "{:?}",
+        r.warnings
+    );
+    assert!(r.frames[0].is_fitted() && r.frames[2].is_fitted());
+    let s = score(default_model(), &r, truth());
+    assert!(s.detailed_mm < 6.0, "detailed {:.2} mm", s.detailed_mm);
+}
