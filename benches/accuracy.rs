@@ -1,9 +1,11 @@
 //! Accuracy and speed of the sequence pipeline (section 4) on synthetic sequences with ground
 //! truth, the paper's Table 1 for this project: per outfit x motion, the registration error
 //! (section 6.2, mm) of single-frame fits (4.1), a model-only baseline (shape and pose
-//! parameters only, per frame), the fusion shape (Eq. 7) and the detailed shapes (Eq. 8), with
-//! skin/cloth labels ("GT labels": the synthetic ground truth, standing in for the colour
-//! segmentation) and without (all cloth); plus seconds per stage and peak memory.
+//! parameters only, per frame), the fusion shape (Eq. 7, posed with each frame's tracked pose as
+//! Table 1's "fusion mesh"; its canonical-pose error is in the JSON) and the detailed shapes
+//! (Eq. 8), with colour (the pipeline's skin/cloth segmentation) and without (all cloth); the
+//! single-frame and model-only columns use the synthetic ground-truth labels (section 4.1 alone);
+//! plus seconds per stage and peak memory.
 //!
 //! `cargo bench --bench accuracy -- [--quick] [--outfits a,b] [--motions a,b] [--frames N]
 //! [--points P] [--threads N] [--seed S] [--no-single] [--json PATH]`
@@ -19,12 +21,12 @@ use bodyfuse::model::default_model::default_model;
 use bodyfuse::model::{BodyModel, PosedBody};
 use bodyfuse::pipeline::parallel::for_each_frame;
 use bodyfuse::pipeline::{
-    fit_sequence_with, prepare_input, AllCloth, NoPipelineProgress, PipelineOptions,
-    SequenceResult, StageTimings,
+    fit_sequence_with, prepare_input, AllCloth, ColourSegmenter, NoPipelineProgress,
+    PipelineOptions, SequenceResult, StageTimings,
 };
 use bodyfuse::synth::motion::MOTIONS;
 use bodyfuse::synth::outfit::OUTFITS;
-use common::{error_mm, score, synthetic, Synthetic};
+use common::{error_mm, fusion_posed_mm, score, synthetic, Synthetic};
 use serde_json::json;
 use std::time::Instant;
 
@@ -133,7 +135,7 @@ fn timings_json(t: &StageTimings, frames: usize) -> serde_json::Value {
     let n = frames.max(1) as f64;
     json!({
         "input_s": t.input, "alignment_s": t.alignment, "alignment_per_frame_s": t.alignment / n,
-        "segmentation_s": t.segmentation, "fusion_scan_s": t.fusion_scan,
+        "segmentation_s": t.segmentation, "poses_s": t.poses, "fusion_scan_s": t.fusion_scan,
         "fusion_shape_s": t.fusion_shape, "tracking_s": t.tracking,
         "tracking_per_frame_s": t.tracking / n, "total_s": t.total,
     })
@@ -150,7 +152,7 @@ fn run_pipeline(
     model: &BodyModel,
     truth: &Synthetic,
     all_cloth: bool,
-) -> (SequenceResult, common::Scores) {
+) -> (SequenceResult, common::Scores, f64) {
     let options = PipelineOptions::default();
     let result = if all_cloth {
         let mut seg = AllCloth {
@@ -164,7 +166,7 @@ fn run_pipeline(
             &mut NoPipelineProgress,
         )
     } else {
-        let mut seg = truth.labels();
+        let mut seg = ColourSegmenter::default();
         fit_sequence_with(
             model,
             truth.sequence(),
@@ -174,8 +176,10 @@ fn run_pipeline(
         )
     }
     .expect("the pipeline fits a synthetic sequence");
-    let s = score(model, &result, truth);
-    (result, s)
+    let mut s = score(model, &result, truth);
+    let canonical = s.fusion_mm;
+    s.fusion_mm = fusion_posed_mm(model, &result, truth);
+    (result, s, canonical)
 }
 
 fn main() {
@@ -201,15 +205,19 @@ fn main() {
             let truth = synthetic(model, outfit, motion, args.frames, args.points, args.seed);
             let synth_s = t.elapsed().as_secs_f64();
             eprintln!("{outfit}/{motion}: synthesised in {synth_s:.1} s");
-            let (gt_result, gt) = run_pipeline(model, &truth, false);
+            let (gt_result, gt, gt_canonical) = run_pipeline(model, &truth, false);
             eprintln!(
-                "  GT labels: fusion {:.2} mm, detailed {:.2} mm ({:.0} s)",
-                gt.fusion_mm, gt.detailed_mm, gt_result.timings.total
+                "  colour ({}): fusion {:.2} mm (canonical {:.2}), detailed {:.2} mm ({:.0} s)",
+                gt_result.segmentation_mode,
+                gt.fusion_mm,
+                gt_canonical,
+                gt.detailed_mm,
+                gt_result.timings.total
             );
-            let (cloth_result, cloth) = run_pipeline(model, &truth, true);
+            let (cloth_result, cloth, cloth_canonical) = run_pipeline(model, &truth, true);
             eprintln!(
-                "  all cloth: fusion {:.2} mm, detailed {:.2} mm ({:.0} s)",
-                cloth.fusion_mm, cloth.detailed_mm, cloth_result.timings.total
+                "  all cloth: fusion {:.2} mm (canonical {:.2}), detailed {:.2} mm ({:.0} s)",
+                cloth.fusion_mm, cloth_canonical, cloth.detailed_mm, cloth_result.timings.total
             );
             let (single, model_only) = if args.single {
                 let t = Instant::now();
@@ -231,12 +239,15 @@ fn main() {
                 "fitted_frames": fitted,
                 "skipped_frames": args.frames - fitted,
                 "single_frame_mm": single, "model_only_mm": model_only,
-                "gt_labels": {"fusion_mm": gt.fusion_mm, "detailed_mm": gt.detailed_mm,
+                "colour": {"fusion_mm": gt.fusion_mm, "fusion_canonical_mm": gt_canonical,
+                    "detailed_mm": gt.detailed_mm,
+                    "segmentation": gt_result.segmentation_mode,
                     "skin_fraction": gt_result.skin_fraction,
                     "per_frame_mm": gt.frames.iter().map(|f| f.1).collect::<Vec<_>>(),
                     "timings": timings_json(&gt_result.timings, fitted),
                     "warnings": gt_result.warnings},
-                "all_cloth": {"fusion_mm": cloth.fusion_mm, "detailed_mm": cloth.detailed_mm,
+                "all_cloth": {"fusion_mm": cloth.fusion_mm, "fusion_canonical_mm": cloth_canonical,
+                    "detailed_mm": cloth.detailed_mm,
                     "per_frame_mm": cloth.frames.iter().map(|f| f.1).collect::<Vec<_>>(),
                     "timings": timings_json(&cloth_result.timings, cloth_result.fitted().count()),
                     "warnings": cloth_result.warnings},
@@ -289,11 +300,11 @@ fn render_table(rows: &[serde_json::Value]) -> String {
     let _ = writeln!(
         s,
         "{:<28} {:>8} {:>8} | {:>17} | {:>17} | {:>29}",
-        "outfit / motion", "frame", "only", "GT labels", "all cloth", "seconds (GT labels run)"
+        "outfit / motion", "frame", "only", "colour", "all cloth", "seconds (colour run)"
     );
     let mut sums = std::collections::BTreeMap::<String, Vec<[f64; 6]>>::new();
     for r in rows {
-        let g = &r["gt_labels"];
+        let g = &r["colour"];
         let c = &r["all_cloth"];
         let t = &g["timings"];
         let v = [
