@@ -20,6 +20,7 @@ fn main() {
             "allcloth" => options.all_cloth = v == "1",
             "restart" => options.alignment.restart_each_frame = v == "1",
             "tpose" => options.tracking.free_pose = v == "1",
+            "refine" => options.fusion.refine_rounds = v.parse().unwrap(),
             "alt" => options.alignment.alternate = v == "1",
             "rounds" => options.alignment.rounds = v.parse().unwrap(),
             "first" => options.alignment.first_rounds = v.parse().unwrap(),

@@ -10,6 +10,8 @@
 
 use crate::fit::PointLabel;
 use crate::geometry::VertexIndex;
+use crate::model::unpose::unpose_vertices;
+use crate::model::{BodyModel, Pose, PosedBody, Template};
 use glam::DVec3;
 
 /// Which alignment vertices join the fusion scan.
@@ -123,6 +125,33 @@ impl FusionScan {
             return Err("no alignment vertex is observed by its scan".into());
         }
         Ok(scan)
+    }
+
+    /// The fusion scan of posed alignments (the model's topology), each unposed to the
+    /// canonical pose with its frame's `poses[k]` and the shared shape `beta` (section 4.2: "all
+    /// cloth alignment templates live in a common unposed space"), labelled and masked as in
+    /// [`FusionScan::new`].
+    pub fn unposed(
+        model: &BodyModel,
+        posed_alignments: &[&[DVec3]],
+        poses: &[&Pose],
+        beta: &[f64],
+        vertex_labels: &[Vec<PointLabel>],
+        observed: &[Vec<bool>],
+    ) -> Result<Self, String> {
+        if poses.len() != posed_alignments.len() {
+            return Err("one pose per alignment expected".into());
+        }
+        let templates: Vec<Vec<DVec3>> = posed_alignments
+            .iter()
+            .zip(poses)
+            .map(|(a, pose)| {
+                let body = PosedBody::new(model, Template::Model, beta, pose);
+                unpose_vertices(model, &body, a)
+            })
+            .collect();
+        let refs: Vec<&[DVec3]> = templates.iter().map(Vec::as_slice).collect();
+        Self::new(&refs, vertex_labels, observed)
     }
 
     /// Each point's variance (its vertex's).

@@ -183,6 +183,10 @@ pub struct FusionOptions {
     pub subsample_solver: SolverOptions,
     /// Solver limits on every fusion point.
     pub full_solver: SolverOptions,
+    /// Refinement rounds: every frame's pose fitted again on `T_Fu` (the pose-only step of
+    /// Eq. 8), the alignments unposed again with those poses and `T_Fu`'s beta, and Eq. 7
+    /// solved again from the last fusion shape (0: the model-only poses only).
+    pub refine_rounds: usize,
 }
 
 impl Default for FusionOptions {
@@ -204,6 +208,7 @@ impl Default for FusionOptions {
                 relative_tolerance: 5e-4,
                 ..SolverOptions::default()
             },
+            refine_rounds: 1,
         }
     }
 }

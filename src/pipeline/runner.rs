@@ -7,7 +7,7 @@
 use super::alignment::{align_sequence, FrameAlignment};
 use super::error::PipelineError;
 use super::fusion_scan::{observed_vertices, FusionScan};
-use super::fusion_shape::fit_fusion_shape;
+use super::fusion_shape::{fit_fusion_shape, FusionShape};
 use super::input::{prepare_input, ScanSequence};
 use super::options::PipelineOptions;
 use super::parallel::{for_each_frame, worker_threads};
@@ -15,11 +15,10 @@ use super::poses::{body_pose, mean_beta};
 use super::progress::{FitRelay, PipelineEvent, PipelineProgress, PipelineStage};
 use super::result::{FrameResult, FrameStatus, SequenceResult, StageTimings};
 use super::segmentation::{default_segmenter, AllCloth, SegmentFrame, Segmenter};
-use super::tracking::{track_frame, TrackedFrame};
+use super::tracking::{fusion_pose, track_frame, TrackedFrame};
 use crate::fit::progress::Stopwatch;
 use crate::fit::{Energies, FitError, FitState, PointLabel};
-use crate::model::unpose::unpose_vertices;
-use crate::model::{BodyModel, PosedBody, Template};
+use crate::model::{BodyModel, Pose, PosedBody, Template};
 use std::ops::ControlFlow;
 
 /// Fits a sequence with the default segmentation: skin/cloth from colour
@@ -239,15 +238,11 @@ pub fn fit_sequence_with(
         stage: PipelineStage::FusionScan,
         frames: aligned.len(),
     })?;
-    let templates: Vec<Vec<glam::DVec3>> = aligned
+    let posed_alignments: Vec<&[glam::DVec3]> = aligned
         .iter()
-        .zip(&unposing_states)
-        .map(|(&k, s)| {
-            let body = PosedBody::new(model, Template::Model, &unposing_beta, &s.pose);
-            unpose_vertices(model, &body, &aligned_state(k).posed)
-        })
+        .map(|&k| aligned_state(k).posed.as_slice())
         .collect();
-    let template_refs: Vec<&[glam::DVec3]> = templates.iter().map(Vec::as_slice).collect();
+    let mut unposing_poses: Vec<Pose> = unposing_states.iter().map(|s| s.pose.clone()).collect();
     let observed: Vec<Vec<bool>> = aligned
         .iter()
         .map(|&k| {
@@ -258,14 +253,22 @@ pub fn fit_sequence_with(
             )
         })
         .collect();
-    let fusion_scan =
-        FusionScan::new(&template_refs, &labels.vertices, &observed).map_err(|e| {
-            PipelineError::Stage {
-                stage: "fusion scan",
-                error: FitError::Invalid(e),
-            }
-        })?;
-    drop(templates);
+    let build_scan = |poses: &[Pose], beta: &[f64]| {
+        let refs: Vec<&Pose> = poses.iter().collect();
+        FusionScan::unposed(
+            model,
+            &posed_alignments,
+            &refs,
+            beta,
+            &labels.vertices,
+            &observed,
+        )
+        .map_err(|e| PipelineError::Stage {
+            stage: "fusion scan",
+            error: FitError::Invalid(e),
+        })
+    };
+    let mut fusion_scan = build_scan(&unposing_poses, &unposing_beta)?;
     timings.fusion_scan = clock.elapsed();
     rec.send(PipelineEvent::StageFinished {
         stage: PipelineStage::FusionScan,
@@ -278,19 +281,42 @@ pub fn fit_sequence_with(
         stage: PipelineStage::FusionShape,
         frames: 1,
     })?;
-    let start_beta = unposing_beta.clone();
-    let fusion_shape = {
-        let mut sink = |e: PipelineEvent| rec.event(&e);
-        let mut relay = FitRelay::new(PipelineStage::FusionShape, None, &mut sink);
-        let r = fit_fusion_shape(model, &fusion_scan, &start_beta, options, &mut relay);
-        if relay.cancelled {
-            return Err(PipelineError::Cancelled);
+    let mut fusion_shape = solve_fusion(model, &fusion_scan, &unposing_beta, options, &mut rec)?;
+    let mut unposing_beta = unposing_beta;
+    for _ in 0..options.fusion.refine_rounds {
+        let refined: Vec<Option<Pose>> = for_each_frame(aligned.len(), &mut rec, |j, sink| {
+            let k = aligned[j];
+            let mut relay = FitRelay::new(PipelineStage::FusionShape, Some(k), sink);
+            fusion_pose(
+                model,
+                &frames[k].points,
+                &labels.points[j],
+                &labels.vertices[j],
+                aligned_state(k),
+                &unposing_poses[j],
+                &fusion_shape,
+                options,
+                &mut relay,
+            )
+            .map_err(|e| {
+                if !relay.cancelled {
+                    let _ = relay.warn(format!(
+                        "{}: the pose on the fusion shape failed ({e}); keeping the model-only pose",
+                        frames[k].name
+                    ));
+                }
+            })
+            .ok()
+        })?;
+        for (pose, r) in unposing_poses.iter_mut().zip(refined) {
+            if let Some(r) = r {
+                *pose = r;
+            }
         }
-        r.map_err(|error| PipelineError::Stage {
-            stage: "fusion shape (Eq. 7)",
-            error,
-        })?
-    };
+        unposing_beta = fusion_shape.beta.clone();
+        fusion_scan = build_scan(&unposing_poses, &unposing_beta)?;
+        fusion_shape = solve_fusion(model, &fusion_scan, &unposing_beta, options, &mut rec)?;
+    }
     timings.fusion_shape = clock.elapsed();
     rec.send(PipelineEvent::StageFinished {
         stage: PipelineStage::FusionShape,
@@ -324,7 +350,7 @@ pub fn fit_sequence_with(
                 &labels.points[j],
                 &labels.vertices[j],
                 aligned_state(k),
-                &unposing_states[j].pose,
+                &unposing_poses[j],
                 &fusion_shape,
                 options,
                 &mut relay,
@@ -414,6 +440,26 @@ pub fn fit_sequence_with(
         threads: worker_threads(),
         options: options.clone(),
         warnings: rec.warnings,
+    })
+}
+
+/// Eq. 7 on `scan` from `beta`, its progress relayed.
+fn solve_fusion(
+    model: &BodyModel,
+    scan: &FusionScan,
+    beta: &[f64],
+    options: &PipelineOptions,
+    rec: &mut Recorder,
+) -> Result<FusionShape, PipelineError> {
+    let mut sink = |e: PipelineEvent| rec.event(&e);
+    let mut relay = FitRelay::new(PipelineStage::FusionShape, None, &mut sink);
+    let r = fit_fusion_shape(model, scan, beta, options, &mut relay);
+    if relay.cancelled {
+        return Err(PipelineError::Cancelled);
+    }
+    r.map_err(|error| PipelineError::Stage {
+        stage: "fusion shape (Eq. 7)",
+        error,
     })
 }
 

@@ -66,41 +66,17 @@ pub fn track_frame(
         let mesh = TriMesh::new(alignment.posed.clone(), model.data().triangles.clone())?;
         set_skin_weights(&mut scan, &mesh, vertex_labels, &options.skin_weight)?;
     }
-    let mut weights = options.weights;
-    weights.coupling *= options.tracking.coupling_scale;
-    let objective = Objective {
-        weights,
-        scales: options.scales,
-        coupling: CouplingTarget::Fixed(&fusion.template),
-        anchor: options.anchor,
-        ..Objective::default()
-    };
+    let objective = tracking_objective(fusion, options);
     let o = &options.tracking;
     let mut ws = Workspace::new();
-    let mut iterations = 0;
     let mut state = FitState {
         template: Some(fusion.template.clone()),
         beta: fusion.beta.clone(),
         pose: pose.clone(),
     };
-    let pose_only = FreeVariables {
-        template: false,
-        shape: false,
-        ..FreeVariables::tracking(model)
-    };
-    if o.pose_points > 0 {
-        let sub = scan.subsample(o.pose_points);
-        let problem = Problem {
-            model,
-            scan: &sub,
-            objective,
-            free: pose_only,
-            stage: TRACKING_POSE,
-        };
-        iterations += minimize(&problem, &mut state, &o.pose_solver, &mut ws, relay)?
-            .iterations
-            .len();
-    }
+    let mut iterations = pose_on_fusion(
+        model, &scan, &objective, &mut state, options, &mut ws, relay,
+    )?;
     let free = if o.free_pose {
         FreeVariables::tracking(model)
     } else {
@@ -145,4 +121,89 @@ pub fn track_frame(
         iterations,
         seconds: clock.elapsed(),
     })
+}
+
+/// The objective of Eq. 8: section 4.1's terms with E_cpl coupled to `T_Fu` at
+/// [`TrackingOptions::coupling_scale`](super::TrackingOptions) times lambda_cpl.
+pub fn tracking_objective<'a>(fusion: &'a FusionShape, options: &PipelineOptions) -> Objective<'a> {
+    let mut weights = options.weights;
+    weights.coupling *= options.tracking.coupling_scale;
+    Objective {
+        weights,
+        scales: options.scales,
+        coupling: CouplingTarget::Fixed(&fusion.template),
+        anchor: options.anchor,
+        ..Objective::default()
+    }
+}
+
+/// The pose-only step of Eq. 8: theta and the translation of `state` (whose template is
+/// `T_Fu`) on a subsample of `scan` (labels and g set), E_fit at the fixed template's wide
+/// scale. Returns the solver iterations.
+pub fn pose_on_fusion(
+    model: &BodyModel,
+    scan: &FitScan,
+    objective: &Objective,
+    state: &mut FitState,
+    options: &PipelineOptions,
+    ws: &mut Workspace,
+    relay: &mut FitRelay,
+) -> Result<usize, FitError> {
+    let o = &options.tracking;
+    if o.pose_points == 0 {
+        return Ok(0);
+    }
+    let sub = scan.subsample(o.pose_points);
+    let problem = Problem {
+        model,
+        scan: &sub,
+        objective: *objective,
+        free: FreeVariables {
+            template: false,
+            shape: false,
+            ..FreeVariables::tracking(model)
+        },
+        stage: TRACKING_POSE,
+    };
+    Ok(minimize(&problem, state, &o.pose_solver, ws, relay)?
+        .iterations
+        .len())
+}
+
+/// A frame's pose on the fusion shape alone (the pose-only step of Eq. 8 from `pose`): the
+/// pose the alignment is unposed with when the fusion is refined
+/// ([`FusionOptions::refine_rounds`](super::FusionOptions)).
+#[allow(clippy::too_many_arguments)]
+pub fn fusion_pose(
+    model: &BodyModel,
+    points: &[DVec3],
+    labels: &[PointLabel],
+    vertex_labels: &[PointLabel],
+    alignment: &FrameAlignment,
+    pose: &Pose,
+    fusion: &FusionShape,
+    options: &PipelineOptions,
+    relay: &mut FitRelay,
+) -> Result<Pose, FitError> {
+    let mut scan = FitScan::new(points, Some(labels))?;
+    if scan.skin_count() > 0 {
+        let mesh = TriMesh::new(alignment.posed.clone(), model.data().triangles.clone())?;
+        set_skin_weights(&mut scan, &mesh, vertex_labels, &options.skin_weight)?;
+    }
+    let mut state = FitState {
+        template: Some(fusion.template.clone()),
+        beta: fusion.beta.clone(),
+        pose: pose.clone(),
+    };
+    let objective = tracking_objective(fusion, options);
+    pose_on_fusion(
+        model,
+        &scan,
+        &objective,
+        &mut state,
+        options,
+        &mut Workspace::new(),
+        relay,
+    )?;
+    Ok(state.pose)
 }
