@@ -21,6 +21,7 @@ fn main() {
             "restart" => options.alignment.restart_each_frame = v == "1",
             "tpose" => options.tracking.free_pose = v == "1",
             "refine" => options.fusion.refine_rounds = v.parse().unwrap(),
+            "inward" => options.fusion_scan.max_inward_offset = v.parse::<f64>().unwrap() / 1000.0,
             "alt" => options.alignment.alternate = v == "1",
             "rounds" => options.alignment.rounds = v.parse().unwrap(),
             "first" => options.alignment.first_rounds = v.parse().unwrap(),

@@ -10,6 +10,7 @@
 
 use crate::fit::PointLabel;
 use crate::geometry::VertexIndex;
+use crate::model::normals::vertex_normals;
 use crate::model::unpose::unpose_vertices;
 use crate::model::{BodyModel, Pose, PosedBody, Template};
 use glam::DVec3;
@@ -20,12 +21,53 @@ pub struct FusionScanOptions {
     /// A vertex joins when its frame's nearest scan point is this close (metres; infinite:
     /// every vertex, as in the paper).
     pub max_support_distance: f64,
+    /// A frame's vertex leaves the union when, unposed, it lies more than this (metres) inside
+    /// the median over the frames of that vertex's unposed positions (offsets along the mean
+    /// template's normal): a frame whose pose is slightly off would otherwise carve its error
+    /// into the shape through E_outside. Infinite: every observed vertex, as in the paper.
+    /// 3 mm by default: on synthetic shortlong, 6 frames, all cloth, the detailed bodies go
+    /// from 8.1 to 3.8 mm (6 mm: 4.8); on soccer with labels from 2.72 to 2.64 mm.
+    pub max_inward_offset: f64,
 }
 
 impl Default for FusionScanOptions {
     fn default() -> Self {
         Self {
             max_support_distance: 0.01,
+            max_inward_offset: 0.003,
+        }
+    }
+}
+
+/// Clears `observed[k][v]` where frame k's template lies more than `max_inward` inside the
+/// median of vertex v's positions over the frames (see
+/// [`FusionScanOptions::max_inward_offset`]).
+pub fn drop_inward_outliers(
+    templates: &[Vec<DVec3>],
+    triangles: &[[u32; 3]],
+    max_inward: f64,
+    observed: &mut [Vec<bool>],
+) {
+    if !max_inward.is_finite() || templates.len() < 3 {
+        return;
+    }
+    let n = templates[0].len();
+    let frames = templates.len() as f64;
+    let mean: Vec<DVec3> = (0..n)
+        .map(|v| templates.iter().map(|t| t[v]).sum::<DVec3>() / frames)
+        .collect();
+    let normals = vertex_normals(&mean, triangles);
+    let mut offsets = Vec::with_capacity(templates.len());
+    for v in 0..n {
+        offsets.clear();
+        offsets.extend(templates.iter().map(|t| (t[v] - mean[v]).dot(normals[v])));
+        let mut sorted = offsets.clone();
+        sorted.sort_by(f64::total_cmp);
+        let median = sorted[sorted.len() / 2];
+        for (k, d) in offsets.iter().enumerate() {
+            if *d < median - max_inward {
+                observed[k][v] = false;
+            }
         }
     }
 }
@@ -130,7 +172,7 @@ impl FusionScan {
     /// The fusion scan of posed alignments (the model's topology), each unposed to the
     /// canonical pose with its frame's `poses[k]` and the shared shape `beta` (section 4.2: "all
     /// cloth alignment templates live in a common unposed space"), labelled and masked as in
-    /// [`FusionScan::new`].
+    /// [`FusionScan::new`], less the inward outliers of [`drop_inward_outliers`].
     pub fn unposed(
         model: &BodyModel,
         posed_alignments: &[&[DVec3]],
@@ -138,8 +180,9 @@ impl FusionScan {
         beta: &[f64],
         vertex_labels: &[Vec<PointLabel>],
         observed: &[Vec<bool>],
+        max_inward_offset: f64,
     ) -> Result<Self, String> {
-        if poses.len() != posed_alignments.len() {
+        if poses.len() != posed_alignments.len() || observed.len() != posed_alignments.len() {
             return Err("one pose per alignment expected".into());
         }
         let templates: Vec<Vec<DVec3>> = posed_alignments
@@ -150,8 +193,19 @@ impl FusionScan {
                 unpose_vertices(model, &body, a)
             })
             .collect();
+        let mut observed = observed.to_vec();
+        if templates.iter().all(|t| t.len() == model.n_vertices())
+            && observed.iter().all(|m| m.len() == model.n_vertices())
+        {
+            drop_inward_outliers(
+                &templates,
+                &model.data().triangles,
+                max_inward_offset,
+                &mut observed,
+            );
+        }
         let refs: Vec<&[DVec3]> = templates.iter().map(Vec::as_slice).collect();
-        Self::new(&refs, vertex_labels, observed)
+        Self::new(&refs, vertex_labels, &observed)
     }
 
     /// Each point's variance (its vertex's).
@@ -191,6 +245,33 @@ mod tests {
         assert!(FusionScan::new(&[], &[], &[]).is_err());
         let none = vec![vec![false; 2]; 2];
         assert!(FusionScan::new(&[&a, &b], &labels, &none).is_err());
+    }
+
+    #[test]
+    fn inward_outliers_leave_the_union() {
+        let tri = [[0u32, 1, 2]];
+        let base = vec![DVec3::ZERO, DVec3::X, DVec3::Y];
+        let shift = |dz: f64| base.iter().map(|p| *p + DVec3::Z * dz).collect::<Vec<_>>();
+        let normal_z = crate::model::normals::vertex_normals(&base, &tri)[0]
+            .z
+            .signum();
+        let templates = vec![
+            shift(0.0),
+            shift(0.0),
+            shift(-0.005 * normal_z),
+            shift(0.005 * normal_z),
+        ];
+        let mut observed = vec![vec![true; 3]; 4];
+        drop_inward_outliers(&templates, &tri, 0.003, &mut observed);
+        assert_eq!(observed[2], [false; 3]);
+        assert!(observed[0]
+            .iter()
+            .chain(&observed[1])
+            .chain(&observed[3])
+            .all(|&o| o));
+        let mut all = vec![vec![true; 3]; 4];
+        drop_inward_outliers(&templates, &tri, f64::INFINITY, &mut all);
+        assert!(all.iter().flatten().all(|&o| o));
     }
 
     #[test]

@@ -262,6 +262,7 @@ pub fn fit_sequence_with(
             beta,
             &labels.vertices,
             &observed,
+            options.fusion_scan.max_inward_offset,
         )
         .map_err(|e| PipelineError::Stage {
             stage: "fusion scan",
