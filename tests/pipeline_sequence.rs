@@ -47,9 +47,14 @@ fn colour_segmentation_gives_accurate_detailed_bodies() {
         "colour: detailed {:.2} mm, fusion posed {:.2}, canonical {:.2}, model-only {:.2}",
         s.detailed_mm, fusion, s.fusion_mm, baseline
     );
-    assert!(s.detailed_mm < 5.0, "detailed {:.2} mm", s.detailed_mm);
-    assert!(fusion < 5.5, "fusion posed {:.2} mm", fusion);
-    assert!(s.fusion_mm < 8.0, "fusion canonical {:.2} mm", s.fusion_mm);
+    assert!(s.detailed_mm < 4.5, "detailed {:.2} mm", s.detailed_mm);
+    assert!(fusion < 4.8, "fusion posed {:.2} mm", fusion);
+    assert!(s.fusion_mm < 7.0, "fusion canonical {:.2} mm", s.fusion_mm);
+    assert!(
+        s.detailed_mm < baseline,
+        "detailed {:.2} mm not better than model-only {baseline:.2}",
+        s.detailed_mm
+    );
 }
 
 #[test]
@@ -64,8 +69,8 @@ fn all_cloth_is_accurate_too() {
         "all-cloth: detailed {:.2} mm, fusion posed {:.2}, canonical {:.2}",
         s.detailed_mm, fusion, s.fusion_mm
     );
-    assert!(s.detailed_mm < 5.5, "detailed {:.2} mm", s.detailed_mm);
-    assert!(fusion < 6.0, "fusion posed {:.2} mm", fusion);
+    assert!(s.detailed_mm < 4.8, "detailed {:.2} mm", s.detailed_mm);
+    assert!(fusion < 5.0, "fusion posed {:.2} mm", fusion);
 }
 
 #[test]
