@@ -1,0 +1,209 @@
+//! Pose and shape tracking (section 4.3, Eq. 8): per frame, `T_Est^k` coupled to the fusion
+//! shape `T_Fu` instead of the shape space (`E_cpl(T_Est, T_Fu)`), optimised with `theta_k`
+//! (and the translation) on the frame's scan with its skin/cloth labels; beta stays the fusion's.
+//!
+//! Steps: the pose alone on `T_Fu` from the frame's model-only pose (`super::poses`), with
+//! E_fit at the wide scale of a fixed template; then `T_Est^k` at that pose (and `theta_k` too
+//! with [`TrackingOptions::free_pose`](super::TrackingOptions)) on a subsample, then on every
+//! point. Freeing theta with `T_Est^k` lets the pose drift while the template compensates under
+//! the narrow free-form scale (on the synthetic shortlong sequence: joint errors 7 -> 10 mm,
+//! detailed bodies 4.2 -> 6.8 mm), as in the single-frame fit (`docs/fitting.md`). g (Eq. 3)
+//! comes from the frame's alignment and its segmented cloth vertices (Fig. 3).
+
+use super::alignment::FrameAlignment;
+use super::fusion_shape::FusionShape;
+use super::options::PipelineOptions;
+use super::progress::FitRelay;
+use super::segmentation::set_skin_weights;
+use crate::fit::progress::Stopwatch;
+use crate::fit::{
+    minimize, CouplingTarget, Energies, FitError, FitScan, FitStage, FitState, FreeVariables,
+    Objective, PointLabel, Problem, Workspace,
+};
+use crate::geometry::TriMesh;
+use crate::model::{BodyModel, Pose, PosedBody};
+use glam::DVec3;
+
+/// One tracked frame: the detailed body of Eq. 8.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrackedFrame {
+    /// `T_Est^k` (canonical pose), beta (the fusion's), `theta_k`, translation.
+    pub state: FitState,
+    /// The posed detailed body `M(T_Est^k, theta_k)` (internal frame).
+    pub posed: Vec<DVec3>,
+    /// Final energies per term on every point.
+    pub energies: Energies,
+    /// Fraction of the frame's cloth points inside the body.
+    pub inside_fraction: f64,
+    /// Solver iterations over all steps.
+    pub iterations: usize,
+    /// Seconds it took.
+    pub seconds: f64,
+}
+
+/// The pose-only step's name in progress reports.
+pub const TRACKING_POSE: FitStage = FitStage::Custom("tracking pose");
+/// The free-form steps' name.
+pub const TRACKING_FREE_FORM: FitStage = FitStage::Custom("tracking free-form");
+
+/// Solves Eq. 8 for one frame: `points` (internal frame) with `labels`, started from `pose`,
+/// coupled to `fusion`; g (Eq. 3) from the frame's `alignment` and its `vertex_labels`.
+#[allow(clippy::too_many_arguments)]
+pub fn track_frame(
+    model: &BodyModel,
+    points: &[DVec3],
+    labels: &[PointLabel],
+    vertex_labels: &[PointLabel],
+    alignment: &FrameAlignment,
+    pose: &Pose,
+    fusion: &FusionShape,
+    options: &PipelineOptions,
+    relay: &mut FitRelay,
+) -> Result<TrackedFrame, FitError> {
+    let clock = Stopwatch::start();
+    let mut scan = FitScan::new(points, Some(labels))?;
+    if scan.skin_count() > 0 {
+        let mesh = TriMesh::new(alignment.posed.clone(), model.data().triangles.clone())?;
+        set_skin_weights(&mut scan, &mesh, vertex_labels, &options.skin_weight)?;
+    }
+    let objective = tracking_objective(fusion, options);
+    let o = &options.tracking;
+    let mut ws = Workspace::new();
+    let mut state = FitState {
+        template: Some(fusion.template.clone()),
+        beta: fusion.beta.clone(),
+        pose: pose.clone(),
+    };
+    let mut iterations = pose_on_fusion(
+        model, &scan, &objective, &mut state, options, &mut ws, relay,
+    )?;
+    let free = if o.free_pose {
+        FreeVariables::tracking(model)
+    } else {
+        FreeVariables {
+            pose: 0,
+            translation: false,
+            ..FreeVariables::tracking(model)
+        }
+    };
+    if o.subsample > 0 && o.subsample < scan.len() {
+        let sub = scan.subsample(o.subsample);
+        let problem = Problem {
+            model,
+            scan: &sub,
+            objective,
+            free,
+            stage: TRACKING_FREE_FORM,
+        };
+        iterations += minimize(&problem, &mut state, &o.subsample_solver, &mut ws, relay)?
+            .iterations
+            .len();
+    }
+    let problem = Problem {
+        model,
+        scan: &scan,
+        objective,
+        free,
+        stage: TRACKING_FREE_FORM,
+    };
+    iterations += minimize(&problem, &mut state, &o.full_solver, &mut ws, relay)?
+        .iterations
+        .len();
+    let energies = ws.evaluate(&problem, &state)?;
+    let cloth = scan.len() - scan.skin_count();
+    let inside_fraction = ws.data.inside_count as f64 / cloth.max(1) as f64;
+    let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
+    Ok(TrackedFrame {
+        state,
+        posed,
+        energies,
+        inside_fraction,
+        iterations,
+        seconds: clock.elapsed(),
+    })
+}
+
+/// The objective of Eq. 8: section 4.1's terms with E_cpl coupled to `T_Fu` at
+/// [`TrackingOptions::coupling_scale`](super::TrackingOptions) times lambda_cpl.
+pub fn tracking_objective<'a>(fusion: &'a FusionShape, options: &PipelineOptions) -> Objective<'a> {
+    let mut weights = options.weights;
+    weights.coupling *= options.tracking.coupling_scale;
+    Objective {
+        weights,
+        scales: options.scales,
+        coupling: CouplingTarget::Fixed(&fusion.template),
+        anchor: options.anchor,
+        ..Objective::default()
+    }
+}
+
+/// The pose-only step of Eq. 8: theta and the translation of `state` (whose template is
+/// `T_Fu`) on a subsample of `scan` (labels and g set), E_fit at the fixed template's wide
+/// scale. Returns the solver iterations.
+pub fn pose_on_fusion(
+    model: &BodyModel,
+    scan: &FitScan,
+    objective: &Objective,
+    state: &mut FitState,
+    options: &PipelineOptions,
+    ws: &mut Workspace,
+    relay: &mut FitRelay,
+) -> Result<usize, FitError> {
+    let o = &options.tracking;
+    if o.pose_points == 0 {
+        return Ok(0);
+    }
+    let sub = scan.subsample(o.pose_points);
+    let problem = Problem {
+        model,
+        scan: &sub,
+        objective: *objective,
+        free: FreeVariables {
+            template: false,
+            shape: false,
+            ..FreeVariables::tracking(model)
+        },
+        stage: TRACKING_POSE,
+    };
+    Ok(minimize(&problem, state, &o.pose_solver, ws, relay)?
+        .iterations
+        .len())
+}
+
+/// A frame's pose on the fusion shape alone (the pose-only step of Eq. 8 from `pose`): the
+/// pose the alignment is unposed with when the fusion is refined
+/// ([`FusionOptions::refine_rounds`](super::FusionOptions)).
+#[allow(clippy::too_many_arguments)]
+pub fn fusion_pose(
+    model: &BodyModel,
+    points: &[DVec3],
+    labels: &[PointLabel],
+    vertex_labels: &[PointLabel],
+    alignment: &FrameAlignment,
+    pose: &Pose,
+    fusion: &FusionShape,
+    options: &PipelineOptions,
+    relay: &mut FitRelay,
+) -> Result<Pose, FitError> {
+    let mut scan = FitScan::new(points, Some(labels))?;
+    if scan.skin_count() > 0 {
+        let mesh = TriMesh::new(alignment.posed.clone(), model.data().triangles.clone())?;
+        set_skin_weights(&mut scan, &mesh, vertex_labels, &options.skin_weight)?;
+    }
+    let mut state = FitState {
+        template: Some(fusion.template.clone()),
+        beta: fusion.beta.clone(),
+        pose: pose.clone(),
+    };
+    let objective = tracking_objective(fusion, options);
+    pose_on_fusion(
+        model,
+        &scan,
+        &objective,
+        &mut state,
+        options,
+        &mut Workspace::new(),
+        relay,
+    )?;
+    Ok(state.pose)
+}
