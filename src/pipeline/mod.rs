@@ -12,6 +12,7 @@
 //! `fit` output folder's bytes.
 
 pub mod alignment;
+pub mod budget;
 pub mod error;
 pub mod frames;
 pub mod fusion_scan;
@@ -27,6 +28,7 @@ pub mod segmentation;
 pub mod tracking;
 
 pub use alignment::{AlignmentStart, FrameAlignment};
+pub use budget::Budget;
 pub use error::PipelineError;
 pub use frames::FrameSelection;
 pub use fusion_scan::{FusionScan, FusionScanOptions};
