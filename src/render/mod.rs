@@ -1,8 +1,9 @@
-//! The wgpu renderer (wasm32 only): scan points as splats, WebGPU or WebGL2, drawn to a canvas
+//! The wgpu renderer (wasm32 only): scan points and fitted bodies as splats, WebGPU or WebGL2, drawn to a canvas
 //! or offscreen with a pixel readback. A leaf: the core never imports it.
 
 pub mod camera;
 pub mod gpu;
+pub mod mesh_splats;
 pub mod offscreen;
 pub mod points;
 pub mod renderer;

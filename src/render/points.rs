@@ -159,9 +159,10 @@ impl PointPipeline {
         }
     }
 
-    /// Records a pass that clears `color`/`depth` to `background` and draws `points` (when
-    /// given) as splats of `point_size` pixels seen through `view_proj`. The uniform is written
-    /// through `queue`, so submit before recording the next draw.
+    /// Records a pass that clears `color`/`depth` to `background` and draws every cloud of
+    /// `clouds` (in one depth buffer) as splats of `point_size` pixels seen through
+    /// `view_proj`. The uniform is written through `queue`, so submit before recording the next
+    /// draw.
     #[allow(clippy::too_many_arguments)]
     pub fn draw(
         &mut self,
@@ -172,7 +173,7 @@ impl PointPipeline {
         depth: &wgpu::TextureView,
         target: TargetInfo,
         background: wgpu::Color,
-        points: Option<&PointBuffers>,
+        clouds: &[&PointBuffers],
         view_proj: Mat4,
         point_size: f32,
     ) {
@@ -208,9 +209,9 @@ impl PointPipeline {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        if let Some(points) = points.filter(|p| !p.is_empty()) {
-            pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        for points in clouds.iter().filter(|p| !p.is_empty()) {
             pass.set_vertex_buffer(0, points.positions.slice(..));
             pass.set_vertex_buffer(1, points.colors.slice(..));
             pass.draw(0..4, 0..points.count);

@@ -1,5 +1,5 @@
-//! The scan viewer's renderer: a sequence of point-cloud frames on the GPU, the one shown, and
-//! the camera; draws to the canvas surface or offscreen for a pixel readback.
+//! The scan viewer's renderer: a sequence of point-cloud frames on the GPU, optionally a fitted
+//! body per frame drawn over them, the one shown, and the camera; draws to the canvas surface or offscreen for a pixel readback.
 
 use super::camera::OrbitCamera;
 use super::gpu::{Backend, Gpu, GpuError};
@@ -24,6 +24,9 @@ pub struct Renderer {
     gpu: Gpu,
     points: PointPipeline,
     frames: Vec<Option<PointBuffers>>,
+    bodies: Vec<Option<PointBuffers>>,
+    /// Whether the frames' bodies are drawn.
+    pub show_bodies: bool,
     current: usize,
     /// The camera; `reset_camera` brings it home.
     pub camera: OrbitCamera,
@@ -64,6 +67,8 @@ impl Renderer {
             gpu,
             points,
             frames: Vec::new(),
+            bodies: Vec::new(),
+            show_bodies: true,
             current: 0,
             camera: OrbitCamera::default(),
             point_size: DEFAULT_POINT_SIZE,
@@ -97,10 +102,37 @@ impl Renderer {
         self.gpu.surface.is_some()
     }
 
-    /// Drops every frame.
+    /// Drops every frame and body.
     pub fn clear_frames(&mut self) {
         self.frames.clear();
+        self.bodies.clear();
         self.current = 0;
+    }
+
+    /// Drops every body (a new fit is coming).
+    pub fn clear_bodies(&mut self) {
+        self.bodies.clear();
+    }
+
+    /// Uploads the body drawn over frame `index`: splat positions (metres, +Y up, x y z per
+    /// point) and RGBA bytes per point, replacing what was there.
+    pub fn set_body(
+        &mut self,
+        index: usize,
+        positions: &[f32],
+        colors: &[u8],
+    ) -> Result<(), String> {
+        let buffers = PointBuffers::new(&self.gpu.device, positions, colors)?;
+        if self.bodies.len() <= index {
+            self.bodies.resize_with(index + 1, || None);
+        }
+        self.bodies[index] = Some(buffers);
+        Ok(())
+    }
+
+    /// True when frame `index` has a body.
+    pub fn has_body(&self, index: usize) -> bool {
+        self.bodies.get(index).is_some_and(Option::is_some)
     }
 
     /// Uploads frame `index` (positions in metres, +Y up, x y z per point; RGBA bytes per
@@ -216,7 +248,13 @@ impl Renderer {
         target: TargetInfo,
     ) {
         let aspect = target.size.0 as f32 / target.size.1.max(1) as f32;
-        let points = self.frames.get(self.current).and_then(Option::as_ref);
+        let scan = self.frames.get(self.current).and_then(Option::as_ref);
+        let body = self
+            .bodies
+            .get(self.current)
+            .and_then(Option::as_ref)
+            .filter(|_| self.show_bodies);
+        let clouds: Vec<&PointBuffers> = scan.into_iter().chain(body).collect();
         self.points.draw(
             &self.gpu.device,
             &self.gpu.queue,
@@ -225,7 +263,7 @@ impl Renderer {
             depth,
             target,
             BACKGROUND,
-            points,
+            &clouds,
             self.camera.view_proj(aspect),
             self.point_size,
         );

@@ -3,6 +3,7 @@
 //! Where WebGPU cannot draw on a canvas (headless Chromium crashes its GPU process), frames are
 //! rendered offscreen, read back and put on the canvas with a 2D context ("readback" mode).
 
+use crate::render::mesh_splats::mesh_splats;
 use crate::render::{resolve, Backend, BackendChoice, Readback, Renderer};
 use js_sys::{Promise, Uint8Array};
 use std::cell::RefCell;
@@ -11,6 +12,9 @@ use wasm_bindgen::prelude::*;
 use wasm_bindgen::{Clamped, JsCast};
 use wasm_bindgen_futures::future_to_promise;
 use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement, ImageData};
+
+/// The colour of fitted bodies drawn over the scans: a light teal no scan colour is near.
+pub const BODY_COLOR: [u8; 4] = [64, 224, 208, 255];
 
 /// How frames reach the canvas.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -96,7 +100,7 @@ impl Viewer {
         }
     }
 
-    /// Drops every frame (a new sequence is coming).
+    /// Drops every frame and body (a new sequence is coming).
     pub fn clear(&self) {
         self.renderer.borrow_mut().clear_frames();
     }
@@ -108,6 +112,37 @@ impl Viewer {
             .borrow_mut()
             .set_frame(index as usize, positions, colors)
             .map_err(|e| JsError::new(&format!("frame {index}: {e}")))
+    }
+
+    /// Draws the fitted body `vertices` (x y z per vertex, metres, +Y up) with triangles
+    /// `faces` over frame `index`, as dense splats in [`BODY_COLOR`].
+    #[wasm_bindgen(js_name = setBody)]
+    pub fn set_body(&self, index: u32, vertices: &[f32], faces: &[u32]) -> Result<(), JsError> {
+        let splats = mesh_splats(vertices, faces)
+            .map_err(|e| JsError::new(&format!("body {index}: {e}")))?;
+        let colors = BODY_COLOR.repeat(splats.len() / 3);
+        self.renderer
+            .borrow_mut()
+            .set_body(index as usize, &splats, &colors)
+            .map_err(|e| JsError::new(&format!("body {index}: {e}")))
+    }
+
+    /// Drops every fitted body.
+    #[wasm_bindgen(js_name = clearBodies)]
+    pub fn clear_bodies(&self) {
+        self.renderer.borrow_mut().clear_bodies();
+    }
+
+    /// True when frame `index` has a fitted body.
+    #[wasm_bindgen(js_name = hasBody)]
+    pub fn has_body(&self, index: u32) -> bool {
+        self.renderer.borrow().has_body(index as usize)
+    }
+
+    /// Shows or hides the fitted bodies.
+    #[wasm_bindgen(js_name = showBodies)]
+    pub fn show_bodies(&self, on: bool) {
+        self.renderer.borrow_mut().show_bodies = on;
     }
 
     /// How many frame slots there are.
