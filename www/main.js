@@ -1,9 +1,11 @@
-// The page: input (drop, pickers), the parsing worker, the wgpu viewer and its controls.
+// The page: input (drop, pickers, demo), the worker (parsing and fitting), the wgpu viewer and
+// its controls, the fit panel (www/fit.js).
 // URL options: ?backend=auto|webgpu|webgl, ?present=auto|surface|readback,
-// ?units=auto|mm|cm|dm|m, ?up=auto|y|z.
+// ?units=auto|mm|cm|dm|m, ?up=auto|y|z, ?demo=FRAMESxPOINTS (the demo sequence's size).
 
 import init, { Viewer, installPanicHook } from './pkg/bodyfuse.js';
 import { fromDrop, fromInput } from './files.js';
+import { createFitPanel } from './fit.js';
 import { download, pngBlob } from './png.js';
 
 const $ = (id) => document.getElementById(id);
@@ -12,7 +14,7 @@ const ui = {
   frameInfo: $('frame-info'), errorsBox: $('errors-box'), errors: $('errors'), canvas: $('view'),
   canvasBox: $('canvas-box'), play: $('play'), frame: $('frame'), frameLabel: $('frame-label'),
   pointSize: $('point-size'), reset: $('reset'), save: $('save'), fileInput: $('file-input'),
-  folderInput: $('folder-input'), dropzone: $('dropzone'),
+  folderInput: $('folder-input'), dropzone: $('dropzone'), demo: $('demo'),
 };
 
 const params = new URLSearchParams(location.search);
@@ -21,6 +23,7 @@ const options = {
   present: params.get('present') || 'auto',
   units: params.get('units') || 'auto',
   up: params.get('up') || 'auto',
+  demo: (params.get('demo') || '3x20000').split('x').map(Number),
 };
 
 const PLAY_FPS = 12;
@@ -38,12 +41,20 @@ const state = {
 let viewer = null;
 let worker = null;
 let workerReady = false;
+let fitPanel = null;
+/** What the latest load was, to repeat it when the worker is replaced. */
+let lastLoad = null;
 
 /** The page is ready once both the worker and the viewer are up. */
 function maybeReady() {
   if (!workerReady || !viewer || document.body.dataset.state !== 'starting') return;
+  ui.demo.disabled = false;
+  if (lastLoad) {
+    send(lastLoad);
+    return;
+  }
   setState('ready');
-  setStatus('Drop PLY files or a folder to view them.');
+  setStatus('Drop PLY files or a folder to view them, or try the demo sequence.');
 }
 
 function setState(name) {
@@ -150,11 +161,25 @@ function load(files) {
     setStatus('No PLY files in what was dropped.');
     return;
   }
+  send({ type: 'load', files, units: options.units, up: options.up }, `Reading ${files.length} file${files.length === 1 ? '' : 's'}…`);
+  showProgress(0, files.length);
+}
+
+/** Loads the built-in demo sequence (synthesised in the worker). */
+function loadDemo() {
+  const [frames, points] = options.demo;
+  send({ type: 'demo', frames, points, units: options.units, up: options.up }, `Making a demo sequence of ${frames} frames…`);
+}
+
+/** Starts a load in the worker: resets the view and the fit, then posts message. */
+function send(message, text = 'Reading…') {
   if (!viewer || !workerReady) {
     setStatus('Still starting: drop the files again in a moment.');
     return;
   }
   const id = ++state.loadId;
+  lastLoad = message;
+  fitPanel?.reset();
   setPlaying(false);
   enableControls(false);
   viewer?.clear();
@@ -167,9 +192,8 @@ function load(files) {
   ui.frame.value = '0';
   ui.frameLabel.textContent = '–';
   setState('loading');
-  setStatus(`Reading ${files.length} file${files.length === 1 ? '' : 's'}…`);
-  showProgress(0, files.length);
-  worker.postMessage({ type: 'load', id, files, units: options.units, up: options.up });
+  setStatus(text);
+  worker.postMessage({ ...message, id });
   redraw();
 }
 
@@ -184,6 +208,7 @@ function onWorkerMessage({ data: msg }) {
     setStatus(`Error: ${msg.message}`);
     return;
   }
+  if (fitPanel?.onMessage(msg)) return;
   if (msg.id !== state.loadId) return; // a superseded load
   switch (msg.type) {
     case 'progress': {
@@ -231,6 +256,7 @@ function onWorkerMessage({ data: msg }) {
       showFrame(Number(ui.frame.value));
       setState('loaded');
       document.body.dataset.frames = String(msg.frames);
+      fitPanel?.refresh();
       setStatus(`Loaded ${msg.frames} frame${msg.frames === 1 ? '' : 's'}${failed}.`);
       break;
     }
@@ -328,6 +354,7 @@ function wireView() {
     redraw();
   });
   ui.save.addEventListener('click', savePng);
+  ui.demo.addEventListener('click', loadDemo);
   document.addEventListener('keydown', (e) => {
     // Focused controls keep their own keys (a focused button clicks on Space, a slider steps).
     if (e.target instanceof HTMLInputElement || e.target instanceof HTMLButtonElement) return;
@@ -363,15 +390,35 @@ async function savePng() {
 
 // ---- start ------------------------------------------------------------------------------
 
-async function start() {
-  wireInput();
-  wireView();
+function startWorker() {
+  workerReady = false;
   worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
   worker.onmessage = onWorkerMessage;
   worker.onerror = (e) => {
     setState('failed');
     setStatus(`Error: the worker failed: ${e.message || 'see the console'}`);
   };
+}
+
+/** Replaces a busy worker (a fit cannot be cancelled without shared memory); reloads the files. */
+function restartWorker() {
+  worker.terminate();
+  setState('starting');
+  startWorker();
+}
+
+async function start() {
+  wireInput();
+  wireView();
+  startWorker();
+  fitPanel = createFitPanel({
+    worker: () => worker,
+    viewer: () => viewer,
+    frameCount: () => (document.body.dataset.state === 'loaded' ? state.loaded : 0),
+    redraw,
+    restartWorker,
+    addError,
+  });
   await init();
   installPanicHook();
   try {
@@ -390,4 +437,4 @@ async function start() {
 }
 
 const started = start();
-window.bodyfuse = { state, started, readPixels, load, get viewer() { return viewer; } };
+window.bodyfuse = { state, started, readPixels, load, get fit() { return fitPanel; }, get viewer() { return viewer; } };

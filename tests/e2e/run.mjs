@@ -3,7 +3,10 @@
 // natural order, the convention is detected and shown, the malformed file is named in an
 // error, the picture shows an upright person and changes with the frame slider, and no request
 // leaves 127.0.0.1. Runs on WebGL2 (canvas) and, when the browser has an adapter, on WebGPU
-// (offscreen + readback). Needs the wasm package in www/pkg (`npm run build`).
+// (offscreen + readback). Then the fit: on the tiny demo sequence (made in the worker), a fit
+// is cancelled (the page returns to ready with a message), and a preview fit runs to the end,
+// reports progress, draws the body over the scan and offers result.glb and result.json.
+// Needs the wasm package in www/pkg (`npm run build`).
 //
 // Usage: node tests/e2e/run.mjs   (exit status 0 when every check passed)
 
@@ -267,6 +270,98 @@ async function runPage(context, base, { label, query, expectBackend, input }) {
   await page.close();
 }
 
+/** Pixels of the fitted body's colour (the viewer's BODY_COLOR, a light teal, shaded). */
+function bodyPixels({ data }) {
+  let n = 0;
+  for (let i = 0; i < data.length; i += 4) {
+    const [r, g, b] = [data[i], data[i + 1], data[i + 2]];
+    if (g > 120 && b > 110 && g > r + 70 && b > r + 60) n++;
+  }
+  return n;
+}
+
+async function downloadBytes(page, selector) {
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click(selector)]);
+  return { name: download.suggestedFilename(), bytes: await streamBytes(await download.createReadStream()) };
+}
+
+/** The fit on the demo sequence (2 frames of 2500 points), on WebGL2: cancel, then a preview fit. */
+async function runFit(context, base) {
+  const label = 'fit';
+  const page = await context.newPage();
+  const consoleErrors = [];
+  page.on('console', (m) => m.type() === 'error' && consoleErrors.push(m.text()));
+  page.on('pageerror', (e) => consoleErrors.push(String(e)));
+  page.setDefaultTimeout(TIMEOUT_MS);
+  await page.goto(`${base}?backend=webgl&demo=2x2500`);
+  await page.waitForFunction(() => ['ready', 'failed'].includes(document.body.dataset.state));
+  check(`${label}: Fit body disabled before a load`, await page.isDisabled('#fit'));
+  await page.click('#demo');
+  await page.waitForFunction(() => ['loaded', 'failed'].includes(document.body.dataset.state));
+  const frames = await page.evaluate(() => window.bodyfuse.state.loaded);
+  check(`${label}: demo sequence loads`, frames === 2, `${frames} frames`);
+  check(`${label}: Fit body enabled once loaded`, !(await page.isDisabled('#fit')));
+  const scanOnly = await readPixels(page, 320, 320);
+
+  // Cancel: a full fit, stopped once progress arrives; the page is ready again with a message.
+  await page.selectOption('#fit-effort', 'full');
+  await page.click('#fit');
+  await page.waitForFunction(() => window.bodyfuse.fit.state.iterations >= 2);
+  check(`${label}: Cancel shown while fitting`, await page.isVisible('#fit-cancel'));
+  const cancelAt = Date.now();
+  await page.click('#fit-cancel');
+  await page.waitForFunction(() => document.body.dataset.fit !== 'running');
+  const cancelled = await page.evaluate(() => ({
+    fit: document.body.dataset.fit, status: document.getElementById('fit-status').textContent,
+    enabled: !document.getElementById('fit').disabled, cancelHidden: document.getElementById('fit-cancel').hidden,
+    body: window.bodyfuse.viewer.hasBody(0),
+  }));
+  check(`${label}: cancel returns to ready with a message`,
+    cancelled.fit === 'cancelled' && /cancelled/i.test(cancelled.status) && cancelled.enabled && cancelled.cancelHidden && !cancelled.body,
+    `${JSON.stringify(cancelled)}, ${Date.now() - cancelAt} ms`);
+
+  // A preview fit to the end.
+  await page.selectOption('#fit-effort', 'preview');
+  const fitStart = Date.now();
+  await page.click('#fit');
+  await page.waitForFunction(() => ['done', 'failed', 'cancelled'].includes(document.body.dataset.fit), null, { timeout: 120_000 });
+  const fitMs = Date.now() - fitStart;
+  const done = await page.evaluate(() => ({
+    fit: document.body.dataset.fit, status: document.getElementById('fit-status').textContent,
+    ...window.bodyfuse.fit.state,
+  }));
+  check(`${label}: preview fit runs to completion`, done.fit === 'done' && done.bodies === 2, `${done.status}; ${fitMs} ms in the page`);
+  const stages = ['input', 'alignment', 'segmentation', 'poses', 'fusion_scan', 'fusion_shape', 'tracking'];
+  check(`${label}: progress per stage and iteration`,
+    JSON.stringify(done.stages) === JSON.stringify(stages) && done.iterations > 5,
+    `${done.events} events, ${done.iterations} iterations, stages ${done.stages.join(' ')}`);
+
+  const withBody = await readPixels(page, 320, 320);
+  const changed = differingPixels(scanOnly, withBody);
+  const [before, after] = [bodyPixels(scanOnly), bodyPixels(withBody)];
+  check(`${label}: the body is drawn over the scan`, changed > 500 && after > 1000 && before < 50,
+    `${changed} pixels differ; body-coloured ${before} -> ${after}`);
+  await page.click('#show-body');
+  const hidden = await readPixels(page, 320, 320);
+  check(`${label}: the body can be hidden`, bodyPixels(hidden) < 50 && differingPixels(scanOnly, hidden) < 50);
+  await page.click('#show-body');
+
+  const glb = await downloadBytes(page, '#downloads a[data-path="result.glb"]');
+  check(`${label}: result.glb offered`, glb.name === 'result.glb' && glb.bytes.subarray(0, 4).toString() === 'glTF',
+    `${glb.name}, ${glb.bytes.length} bytes`);
+  const json = await downloadBytes(page, '#downloads a[data-path="result.json"]');
+  let parsed = null;
+  try {
+    parsed = JSON.parse(json.bytes.toString());
+  } catch {
+    // checked below
+  }
+  check(`${label}: result.json offered`, json.name === 'result.json' && parsed !== null && typeof parsed === 'object',
+    `${json.name}, ${json.bytes.length} bytes`);
+  check(`${label}: no console errors`, consoleErrors.length === 0, consoleErrors.slice(0, 3).join(' | '));
+  await page.close();
+}
+
 async function main() {
   if (!existsSync(join(WWW, 'pkg', 'bodyfuse_bg.wasm'))) {
     throw new Error('www/pkg is missing: run `npm run build` first');
@@ -316,6 +411,7 @@ async function main() {
     } else {
       check('webgpu: adapter available (--enable-unsafe-webgpu)', false, 'navigator.gpu gave no adapter');
     }
+    await runFit(context, origin + '/');
     await context.close();
   } finally {
     await browser.close();
