@@ -39,8 +39,8 @@ fn tiny_sequence_matches_the_cross_target_reference() {
     let reference = Summary::from_json(&std::fs::read_to_string(&path).expect("the reference"));
     let (diff, what) = summary.max_difference(&reference);
     eprintln!(
-        "native tiny fit: {:.2} s; largest difference to the reference {diff:e} ({what})",
-        result.timings.total
+        "native tiny fit: {:.2} s on {} thread(s) ({:?}); largest difference to the reference {diff:e} ({what})",
+        result.timings.total, result.threads, result.timings
     );
     assert!(
         diff <= tiny_fit::TOLERANCE,

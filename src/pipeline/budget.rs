@@ -14,14 +14,20 @@ pub struct Budget {
     pub max_rounds: usize,
     /// Most points of any subsample (a subsample of 0, "every point" or "none", is kept).
     pub max_points: usize,
+    /// Whether frames after the first may also start from the automatic initialisation
+    /// ([`super::AlignmentOptions::restart_each_frame`]); false keeps only the start from the
+    /// previous frame (and the re-initialisation when that fails).
+    pub restarts: bool,
 }
 
 impl Budget {
-    /// A preview: a few iterations per solver, one or two rounds, a few thousand points.
+    /// A preview: two iterations per solver, one or two rounds, a few thousand points, frames
+    /// started from the previous one only.
     pub const PREVIEW: Budget = Budget {
-        max_iterations: 3,
+        max_iterations: 2,
         max_rounds: 1,
-        max_points: 4000,
+        max_points: 3000,
+        restarts: false,
     };
 
     /// Lowers every solver limit, round count and subsample size of `options` to this budget
@@ -44,6 +50,7 @@ impl Budget {
         pts(&mut a.check_points);
         a.rounds = a.rounds.min(rounds);
         a.first_rounds = a.first_rounds.min(rounds + 1);
+        a.restart_each_frame &= self.restarts;
         let p = &mut options.poses;
         it(&mut p.solver);
         pts(&mut p.points);
@@ -90,6 +97,7 @@ mod tests {
         assert_eq!(o.tracking.subsample, 0, "'none' stays none");
         assert_eq!(o.alignment.subsample, b.max_points);
         assert_eq!(o.alignment.rounds, 1);
+        assert!(!o.alignment.restart_each_frame);
         assert!(o.validate().is_ok());
     }
 }

@@ -20,6 +20,9 @@ use serde::{Deserialize, Serialize};
 pub const FRAMES: usize = 2;
 /// Points per scan.
 pub const POINTS: usize = 2500;
+/// The synthetic sequence's seed: with [`FRAMES`] and [`POINTS`] the page's demo sequence at
+/// `?demo=2x2500` (`demoSequence(2, 2500, 0)`) is this input, so browser timings compare.
+pub const SEED: u64 = 0;
 /// Vertices between two sampled vertices of a summary.
 pub const STRIDE: usize = 37;
 /// Largest difference allowed between targets, in metres for vertices and radians or metres for
@@ -39,7 +42,7 @@ pub fn files() -> Vec<(String, Vec<u8>)> {
             points: POINTS,
             ..ScannerConfig::default()
         },
-        seed: 7,
+        seed: SEED,
         ..SynthConfig::default()
     };
     let generator = Generator::new(model, config).expect("a valid synthetic sequence");
