@@ -18,16 +18,19 @@ pub struct Budget {
     /// ([`super::AlignmentOptions::restart_each_frame`]); false keeps only the start from the
     /// previous frame (and the re-initialisation when that fails).
     pub restarts: bool,
+    /// Most fusion refinement rounds ([`super::FusionOptions::refine_rounds`]).
+    pub max_refine_rounds: usize,
 }
 
 impl Budget {
     /// A preview: two iterations per solver, one or two rounds, a few thousand points, frames
-    /// started from the previous one only.
+    /// started from the previous one only, no fusion refinement.
     pub const PREVIEW: Budget = Budget {
         max_iterations: 2,
         max_rounds: 1,
         max_points: 3000,
         restarts: false,
+        max_refine_rounds: 0,
     };
 
     /// Lowers every solver limit, round count and subsample size of `options` to this budget
@@ -60,6 +63,7 @@ impl Budget {
         it(&mut f.full_solver);
         pts(&mut f.shape_points);
         pts(&mut f.subsample);
+        f.refine_rounds = f.refine_rounds.min(self.max_refine_rounds);
         let t = &mut options.tracking;
         it(&mut t.pose_solver);
         it(&mut t.subsample_solver);
@@ -98,6 +102,7 @@ mod tests {
         assert_eq!(o.alignment.subsample, b.max_points);
         assert_eq!(o.alignment.rounds, 1);
         assert!(!o.alignment.restart_each_frame);
+        assert_eq!(o.fusion.refine_rounds, 0);
         assert!(o.validate().is_ok());
     }
 }
