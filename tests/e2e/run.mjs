@@ -307,7 +307,8 @@ async function runFit(context, base) {
   await page.selectOption('#fit-effort', 'full');
   await page.click('#fit');
   await page.waitForFunction(() => window.bodyfuse.fit.state.iterations >= 2);
-  check(`${label}: Cancel shown while fitting`, await page.isVisible('#fit-cancel'));
+  check(`${label}: Cancel shown while fitting, the body toggle not`,
+    (await page.isVisible('#fit-cancel')) && !(await page.isVisible('#show-body')));
   const cancelAt = Date.now();
   await page.click('#fit-cancel');
   await page.waitForFunction(() => document.body.dataset.fit !== 'running');
@@ -316,6 +317,7 @@ async function runFit(context, base) {
     enabled: !document.getElementById('fit').disabled, cancelHidden: document.getElementById('fit-cancel').hidden,
     body: window.bodyfuse.viewer.hasBody(0),
   }));
+  cancelled.cancelHidden &&= !(await page.isVisible('#fit-cancel'));
   check(`${label}: cancel returns to ready with a message`,
     cancelled.fit === 'cancelled' && /cancelled/i.test(cancelled.status) && cancelled.enabled && cancelled.cancelHidden && !cancelled.body,
     `${JSON.stringify(cancelled)}, ${Date.now() - cancelAt} ms`);
