@@ -18,7 +18,7 @@ const $ = (id) => document.getElementById(id);
 
 /**
  * host: { worker() -> Worker, viewer() -> Viewer|null, frameCount() -> n, redraw(),
- *         restartWorker(), addError(message), setStatus(text) }.
+ *         restartWorker(), addError(message), overrides() -> { units, up } (the load's) }.
  */
 export function createFitPanel(host) {
   const ui = {
@@ -64,7 +64,7 @@ export function createFitPanel(host) {
     Object.assign(state, { running: true, events: 0, iterations: 0, stages: [], last: null });
     stage = null;
     if (flag) Atomics.store(flag, 0, 0);
-    const options = { effort: ui.effort.value, allCloth: ui.allCloth.checked };
+    const options = { ...host.overrides(), effort: ui.effort.value, allCloth: ui.allCloth.checked };
     host.worker().postMessage({ type: 'fit', id: state.id, options, cancel: flag?.buffer ?? null });
     ui.progress.hidden = false;
     ui.progress.max = ORDER.length;

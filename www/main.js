@@ -418,6 +418,7 @@ async function start() {
     redraw,
     restartWorker,
     addError,
+    overrides: () => ({ units: options.units, up: options.up }),
   });
   await init();
   installPanicHook();
