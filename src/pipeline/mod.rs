@@ -12,6 +12,7 @@
 //! `fit` output folder's bytes.
 
 pub mod alignment;
+pub mod budget;
 pub mod colour;
 pub mod error;
 pub mod frames;
@@ -28,6 +29,7 @@ pub mod segmentation;
 pub mod tracking;
 
 pub use alignment::{AlignmentStart, FrameAlignment};
+pub use budget::Budget;
 pub use colour::ColourSegmenter;
 pub use error::PipelineError;
 pub use frames::FrameSelection;
