@@ -61,8 +61,8 @@ pub fn parse_scan(name: &str, bytes: &[u8]) -> Result<Scan, ScanError> {
     })
 }
 
-/// Reads and parses a PLY file from disk (native builds only).
-#[cfg(not(target_arch = "wasm32"))]
+/// Reads and parses a PLY file from disk (in the browser build there is no file system, and this
+/// returns the platform's "unsupported" error naming the file).
 pub fn read_scan(path: &std::path::Path) -> Result<Scan, ScanError> {
     let name = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|e| ScanError {
