@@ -19,20 +19,19 @@ pub fn worker_threads() -> usize {
     }
 }
 
+/// One frame's job: `job(k, sink)` computes frame `k`, reporting to `sink`.
+pub type FrameJob<'a, T> = dyn Fn(usize, &mut EventSink) -> T + Sync + 'a;
+
 /// Runs `job(k, sink)` for every `k < n` and returns the results in order, or
 /// [`PipelineError::Cancelled`] when the progress asked to stop.
-pub fn for_each_frame<T, F>(
+pub fn for_each_frame<T: Send>(
     n: usize,
     progress: &mut dyn PipelineProgress,
-    job: F,
-) -> Result<Vec<T>, PipelineError>
-where
-    T: Send,
-    F: Fn(usize, &mut EventSink) -> T + Sync,
-{
+    job: impl Fn(usize, &mut EventSink) -> T + Sync,
+) -> Result<Vec<T>, PipelineError> {
     #[cfg(not(target_arch = "wasm32"))]
     if n > 1 && worker_threads() > 1 {
-        return parallel(n, progress, job);
+        return parallel(n, progress, &job);
     }
     let mut out = Vec::with_capacity(n);
     for k in 0..n {
@@ -54,15 +53,11 @@ where
 }
 
 #[cfg(not(target_arch = "wasm32"))]
-fn parallel<T, F>(
+fn parallel<T: Send>(
     n: usize,
     progress: &mut dyn PipelineProgress,
-    job: F,
-) -> Result<Vec<T>, PipelineError>
-where
-    T: Send,
-    F: Fn(usize, &mut EventSink) -> T + Sync,
-{
+    job: &FrameJob<T>,
+) -> Result<Vec<T>, PipelineError> {
     use rayon::prelude::*;
     use std::ops::ControlFlow;
     use std::sync::atomic::{AtomicBool, Ordering};
@@ -72,7 +67,7 @@ where
     let (tx, rx) = mpsc::channel::<PipelineEvent>();
     let mut results: Option<Vec<T>> = None;
     rayon::in_place_scope(|scope| {
-        let (slot, cancel, job) = (&mut results, &cancel, &job);
+        let (slot, cancel) = (&mut results, &cancel);
         scope.spawn(move |_| {
             let out = (0..n)
                 .into_par_iter()
