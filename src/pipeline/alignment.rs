@@ -204,23 +204,13 @@ fn from_previous(
         pose: previous.pose.clone(),
     };
     let sub = scan.subsample(o.model_only_points);
-    let problem = Problem {
-        model,
-        scan: &sub,
-        objective: objective(options),
-        free: FreeVariables::model_only(model),
-        stage: ALIGNMENT_STEP,
-    };
+    let problem = model_only_problem(model, &sub, options);
     let mut iterations = minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?
         .iterations
         .len();
     if o.restart_each_frame {
-        let (mut fresh, report) = initialise(model, scan, &InitOptions::default(), ws, relay)?;
-        iterations += report
-            .stages
-            .iter()
-            .map(|s| s.iterations.len())
-            .sum::<usize>();
+        let (mut fresh, init_iterations) = initialised(model, scan, ws, relay)?;
+        iterations += init_iterations;
         iterations += minimize(&problem, &mut fresh, &o.model_only_solver, ws, relay)?
             .iterations
             .len();
@@ -255,16 +245,9 @@ fn from_scratch(
     relay: &mut FitRelay,
 ) -> Result<Fitted, FitError> {
     let o = &options.alignment;
-    let (mut state, report) = initialise(model, scan, &InitOptions::default(), ws, relay)?;
-    let mut iterations: usize = report.stages.iter().map(|s| s.iterations.len()).sum();
+    let (mut state, mut iterations) = initialised(model, scan, ws, relay)?;
     let sub = scan.subsample(o.model_only_points);
-    let problem = Problem {
-        model,
-        scan: &sub,
-        objective: objective(options),
-        free: FreeVariables::model_only(model),
-        stage: ALIGNMENT_STEP,
-    };
+    let problem = model_only_problem(model, &sub, options);
     iterations += minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?
         .iterations
         .len();
@@ -279,6 +262,33 @@ fn from_scratch(
     )?;
     fit.iterations += iterations;
     Ok(fit)
+}
+
+/// The automatic initialisation on `scan`, with its solver iterations.
+fn initialised(
+    model: &BodyModel,
+    scan: &FitScan,
+    ws: &mut Workspace,
+    relay: &mut FitRelay,
+) -> Result<(FitState, usize), FitError> {
+    let (state, report) = initialise(model, scan, &InitOptions::default(), ws, relay)?;
+    let iterations = report.stages.iter().map(|s| s.iterations.len()).sum();
+    Ok((state, iterations))
+}
+
+/// The model-only step (beta, theta, translation) of the alignment's objective on `sub`.
+fn model_only_problem<'a>(
+    model: &'a BodyModel,
+    sub: &'a FitScan,
+    options: &PipelineOptions,
+) -> Problem<'a> {
+    Problem {
+        model,
+        scan: sub,
+        objective: objective(options),
+        free: FreeVariables::model_only(model),
+        stage: ALIGNMENT_STEP,
+    }
 }
 
 /// The single-frame objective (every point skin here) with the pipeline's weights.
