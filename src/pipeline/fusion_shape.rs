@@ -7,6 +7,7 @@
 //! surface in from outside where E_fit alone would barely pull a body that started too thin),
 //! then T_Est and beta on a subsample, then on every fusion point.
 
+use super::free_form::FreeFormSteps;
 use super::fusion_scan::FusionScan;
 use super::options::PipelineOptions;
 use super::progress::FitRelay;
@@ -58,7 +59,6 @@ pub fn fit_fusion_shape(
     };
     let o = &options.fusion;
     let mut ws = Workspace::new();
-    let mut iterations = 0;
     let mut state = FitState {
         template: None,
         beta: start_beta.to_vec(),
@@ -79,45 +79,34 @@ pub fn fit_fusion_shape(
         free: shape_only,
         stage: FUSION_SHAPE_ONLY,
     };
-    iterations += minimize(&problem, &mut state, &o.shape_solver, &mut ws, relay)?
+    let shape_iterations = minimize(&problem, &mut state, &o.shape_solver, &mut ws, relay)?
         .iterations
         .len();
 
     let mut state = state.with_free_form(model);
     set_weights(model, &mut scan, &state, options)?;
-    if o.subsample > 0 && o.subsample < scan.len() {
-        let sub = scan.subsample(o.subsample);
-        let problem = Problem {
-            model,
-            scan: &sub,
-            objective,
-            free: FreeVariables::fusion(),
-            stage: FUSION_FREE_FORM,
-        };
-        iterations += minimize(&problem, &mut state, &o.subsample_solver, &mut ws, relay)?
-            .iterations
-            .len();
-        set_weights(model, &mut scan, &state, options)?;
-    }
-    let problem = Problem {
-        model,
-        scan: &scan,
+    let steps = FreeFormSteps {
         objective,
         free: FreeVariables::fusion(),
         stage: FUSION_FREE_FORM,
+        subsample: o.subsample,
+        subsample_solver: &o.subsample_solver,
+        full_solver: &o.full_solver,
     };
-    iterations += minimize(&problem, &mut state, &o.full_solver, &mut ws, relay)?
-        .iterations
-        .len();
-    let energies = ws.evaluate(&problem, &state)?;
-    let cloth = scan.len() - scan.skin_count();
-    let inside_fraction = ws.data.inside_count as f64 / cloth.max(1) as f64;
+    let end = steps.run(
+        model,
+        &mut scan,
+        &mut state,
+        &mut ws,
+        relay,
+        |scan, state| set_weights(model, scan, state, options),
+    )?;
     Ok(FusionShape {
         template: state.rest_template(model),
         beta: state.beta,
-        energies,
-        inside_fraction,
-        iterations,
+        energies: end.energies,
+        inside_fraction: end.inside_fraction,
+        iterations: shape_iterations + end.iterations,
         points: scan.len(),
     })
 }

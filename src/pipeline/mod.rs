@@ -7,7 +7,9 @@
 //! alignments with), [`fusion_scan`] (Fig. 2c), [`fusion_shape`]
 //! (Eq. 7), [`tracking`] (Eq. 8, frames in parallel through [`parallel`]), and [`runner`]'s
 //! [`fit_sequence`] tying them together with [`progress`] events and cancellation; [`result`]
-//! holds the outcome, [`options`] the settings. No file system and no required threads: the
+//! holds the outcome, [`options`] the settings. Shared by the stages: [`labelled_frame`] (a frame
+//! with its labels, for the per-frame stages) and [`free_form`] (the free-form steps ending
+//! Eq. 7 and Eq. 8). No file system and no required threads: the
 //! browser's worker calls the same [`fit_sequence`]; `crate::output` turns the result into the
 //! `fit` output folder's bytes.
 
@@ -16,9 +18,11 @@ pub mod budget;
 pub mod colour;
 pub mod error;
 pub mod frames;
+pub mod free_form;
 pub mod fusion_scan;
 pub mod fusion_shape;
 pub mod input;
+pub mod labelled_frame;
 pub mod options;
 pub mod parallel;
 pub mod poses;

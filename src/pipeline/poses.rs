@@ -5,17 +5,13 @@
 //! the cloth terms is not; unposing every posed alignment with these poses and one shared shape
 //! lines the alignments up in the canonical frame (measured in `docs/fit-output.md`).
 
-use super::alignment::FrameAlignment;
+use super::labelled_frame::LabelledFrame;
 use super::options::PipelineOptions;
 use super::progress::FitRelay;
-use super::segmentation::set_skin_weights;
 use crate::fit::{
-    minimize, FitError, FitScan, FitStage, FitState, FreeVariables, Objective, PointLabel, Problem,
-    Workspace,
+    minimize, FitError, FitStage, FitState, FreeVariables, Objective, Problem, Workspace,
 };
-use crate::geometry::TriMesh;
 use crate::model::BodyModel;
-use glam::DVec3;
 
 /// The step name in progress reports.
 pub const POSE_STEP: FitStage = FitStage::Custom("body pose");
@@ -23,19 +19,13 @@ pub const POSE_STEP: FitStage = FitStage::Custom("body pose");
 /// One frame's model-only body: beta, theta, translation (no free-form template).
 pub fn body_pose(
     model: &BodyModel,
-    points: &[DVec3],
-    labels: &[PointLabel],
-    vertex_labels: &[PointLabel],
-    alignment: &FrameAlignment,
+    frame: &LabelledFrame,
     options: &PipelineOptions,
     relay: &mut FitRelay,
 ) -> Result<FitState, FitError> {
     let o = &options.poses;
-    let mut scan = FitScan::new(points, Some(labels))?.subsample(o.points);
-    if scan.skin_count() > 0 {
-        let mesh = TriMesh::new(alignment.posed.clone(), model.data().triangles.clone())?;
-        set_skin_weights(&mut scan, &mesh, vertex_labels, &options.skin_weight)?;
-    }
+    let scan = frame.weighted_scan(model, &options.skin_weight, Some(o.points))?;
+    let alignment = frame.alignment;
     let mut state = FitState {
         template: None,
         beta: alignment.state.beta.clone(),

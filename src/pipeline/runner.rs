@@ -9,6 +9,7 @@ use super::error::PipelineError;
 use super::fusion_scan::{observed_vertices, FusionScan};
 use super::fusion_shape::{fit_fusion_shape, FusionShape};
 use super::input::{prepare_input, ScanSequence};
+use super::labelled_frame::LabelledFrame;
 use super::options::PipelineOptions;
 use super::parallel::{for_each_frame, worker_threads};
 use super::poses::{body_pose, mean_beta};
@@ -56,6 +57,34 @@ impl Recorder<'_> {
             ControlFlow::Break(()) => Err(PipelineError::Cancelled),
         }
     }
+
+    /// Runs `stage` (on `frames` frames) between its `StageStarted` and `StageFinished` events;
+    /// `seconds` gets its wall-clock time.
+    fn stage<T>(
+        &mut self,
+        stage: PipelineStage,
+        frames: usize,
+        seconds: &mut f64,
+        run: impl FnOnce(&mut Self) -> Result<T, PipelineError>,
+    ) -> Result<T, PipelineError> {
+        let clock = Stopwatch::start();
+        self.send(PipelineEvent::StageStarted { stage, frames })?;
+        let out = run(self)?;
+        *seconds = clock.elapsed();
+        self.send(PipelineEvent::StageFinished {
+            stage,
+            seconds: *seconds,
+        })?;
+        Ok(out)
+    }
+}
+
+/// Warns that `what` failed on the frame `name` with `error`, and says what is done `instead`
+/// (nothing once the run is cancelled: the failure is the cancel).
+fn warn_failed(relay: &mut FitRelay, name: &str, what: &str, error: &FitError, instead: &str) {
+    if !relay.cancelled {
+        let _ = relay.warn(format!("{name}: {what} failed ({error}); {instead}"));
+    }
 }
 
 /// Fits a sequence with the given segmentation hook (with [`PipelineOptions::all_cloth`] every
@@ -77,50 +106,34 @@ pub fn fit_sequence_with(
     let (total_files, selection) = (sequence.total, sequence.selection);
 
     // Input.
-    let clock = Stopwatch::start();
-    rec.send(PipelineEvent::StageStarted {
-        stage: PipelineStage::Input,
-        frames: sequence.files.len(),
-    })?;
-    for r in &sequence.rejected {
-        rec.send(PipelineEvent::Warning {
+    let files = sequence.files.len();
+    let input = rec.stage(PipelineStage::Input, files, &mut timings.input, |rec| {
+        for r in &sequence.rejected {
+            rec.send(PipelineEvent::Warning {
+                frame: None,
+                message: format!("{}: skipped: {}", r.error.name, r.error.reason),
+            })?;
+        }
+        let input = prepare_input(sequence, options.units, options.up)?;
+        for w in &input.warnings {
+            rec.send(PipelineEvent::Warning {
+                frame: None,
+                message: w.clone(),
+            })?;
+        }
+        rec.send(PipelineEvent::Note {
+            stage: PipelineStage::Input,
             frame: None,
-            message: format!("{}: skipped: {}", r.error.name, r.error.reason),
+            text: format!("convention: {}", input.convention.describe()),
         })?;
-    }
-    let input = prepare_input(sequence, options.units, options.up)?;
-    for w in &input.warnings {
-        rec.send(PipelineEvent::Warning {
-            frame: None,
-            message: w.clone(),
-        })?;
-    }
-    rec.send(PipelineEvent::Note {
-        stage: PipelineStage::Input,
-        frame: None,
-        text: format!("convention: {}", input.convention.describe()),
-    })?;
-    timings.input = clock.elapsed();
-    rec.send(PipelineEvent::StageFinished {
-        stage: PipelineStage::Input,
-        seconds: timings.input,
+        Ok(input)
     })?;
 
     // Cloth alignment (section 4.2).
-    let clock = Stopwatch::start();
     let n = input.frames.len();
-    rec.send(PipelineEvent::StageStarted {
-        stage: PipelineStage::Alignment,
-        frames: n,
-    })?;
-    let alignments = {
+    let alignments = rec.stage(PipelineStage::Alignment, n, &mut timings.alignment, |rec| {
         let mut sink = |e: PipelineEvent| rec.event(&e);
-        align_sequence(model, &input.frames, options, &mut sink)?
-    };
-    timings.alignment = clock.elapsed();
-    rec.send(PipelineEvent::StageFinished {
-        stage: PipelineStage::Alignment,
-        seconds: timings.alignment,
+        align_sequence(model, &input.frames, options, &mut sink)
     })?;
     let aligned: Vec<usize> = (0..n).filter(|&k| alignments[k].is_ok()).collect();
     if aligned.is_empty() {
@@ -139,250 +152,212 @@ pub fn fit_sequence_with(
         |k: usize| -> &FrameAlignment { alignments[k].as_ref().expect("aligned frames only") };
 
     // Segmentation (section 4).
-    let clock = Stopwatch::start();
-    rec.send(PipelineEvent::StageStarted {
-        stage: PipelineStage::Segmentation,
-        frames: aligned.len(),
-    })?;
-    let seg_frames: Vec<SegmentFrame> = aligned
-        .iter()
-        .map(|&k| {
-            let f = &input.frames[k];
-            SegmentFrame {
-                index: f.index,
-                name: &f.name,
-                points: &f.points,
-                colours: f.colours.as_deref(),
-                alignment: &aligned_state(k).posed,
-            }
-        })
-        .collect();
-    let mut requested = AllCloth {
-        reason: "requested".into(),
-    };
-    let hook: &mut dyn Segmenter = if options.all_cloth {
-        &mut requested
-    } else {
-        segmenter
-    };
-    let labels = hook
-        .segment(model, &seg_frames)
-        .map_err(PipelineError::Segmentation)?;
-    labels
-        .check(model, &seg_frames)
-        .map_err(PipelineError::Segmentation)?;
-    drop(seg_frames);
-    timings.segmentation = clock.elapsed();
-    rec.send(PipelineEvent::Note {
-        stage: PipelineStage::Segmentation,
-        frame: None,
-        text: format!(
-            "labels: {}, {:.1} % skin",
-            labels.mode,
-            100.0 * labels.skin_fraction()
-        ),
-    })?;
-    rec.send(PipelineEvent::StageFinished {
-        stage: PipelineStage::Segmentation,
-        seconds: timings.segmentation,
-    })?;
-
-    // Model-only poses (section 4.1's objective with the labels), independent frames.
-    let clock = Stopwatch::start();
-    rec.send(PipelineEvent::StageStarted {
-        stage: PipelineStage::Poses,
-        frames: aligned.len(),
+    let stage = PipelineStage::Segmentation;
+    let labels = rec.stage(stage, aligned.len(), &mut timings.segmentation, |rec| {
+        let seg_frames: Vec<SegmentFrame> = aligned
+            .iter()
+            .map(|&k| {
+                let f = &input.frames[k];
+                SegmentFrame {
+                    index: f.index,
+                    name: &f.name,
+                    points: &f.points,
+                    colours: f.colours.as_deref(),
+                    alignment: &aligned_state(k).posed,
+                }
+            })
+            .collect();
+        let mut requested = AllCloth {
+            reason: "requested".into(),
+        };
+        let hook: &mut dyn Segmenter = if options.all_cloth {
+            &mut requested
+        } else {
+            segmenter
+        };
+        let labels = hook
+            .segment(model, &seg_frames)
+            .map_err(PipelineError::Segmentation)?;
+        labels
+            .check(model, &seg_frames)
+            .map_err(PipelineError::Segmentation)?;
+        rec.send(PipelineEvent::Note {
+            stage: PipelineStage::Segmentation,
+            frame: None,
+            text: format!(
+                "labels: {}, {:.1} % skin",
+                labels.mode,
+                100.0 * labels.skin_fraction()
+            ),
+        })?;
+        Ok(labels)
     })?;
     let frames = &input.frames;
-    let poses: Vec<Option<FitState>> = for_each_frame(aligned.len(), &mut rec, |j, sink| {
-        let k = aligned[j];
-        let mut relay = FitRelay::new(PipelineStage::Poses, Some(k), sink);
-        let r = body_pose(
-            model,
-            &frames[k].points,
-            &labels.points[j],
-            &labels.vertices[j],
-            aligned_state(k),
-            options,
-            &mut relay,
-        );
-        match r {
-            Ok(state) => Some(state),
-            Err(e) => {
-                if !relay.cancelled {
-                    let _ = relay.warn(format!(
-                        "{}: the model-only pose failed ({e}); unposing with the alignment's pose",
-                        frames[k].name
-                    ));
-                }
-                None
-            }
-        }
-    })?;
-    let unposing_states: Vec<&FitState> = poses
+    let labelled: Vec<LabelledFrame> = aligned
         .iter()
-        .zip(&aligned)
-        .map(|(p, &k)| p.as_ref().unwrap_or(&aligned_state(k).state))
+        .enumerate()
+        .map(|(j, &k)| LabelledFrame {
+            points: &frames[k].points,
+            labels: &labels.points[j],
+            vertex_labels: &labels.vertices[j],
+            alignment: aligned_state(k),
+        })
         .collect();
-    let unposing_beta = mean_beta(model, &unposing_states);
-    timings.poses = clock.elapsed();
-    rec.send(PipelineEvent::StageFinished {
-        stage: PipelineStage::Poses,
-        seconds: timings.poses,
-    })?;
+
+    // Model-only poses (section 4.1's objective with the labels), independent frames.
+    let (poses, mut unposing_poses, unposing_beta) = rec.stage(
+        PipelineStage::Poses,
+        aligned.len(),
+        &mut timings.poses,
+        |rec| {
+            let poses: Vec<Option<FitState>> = for_each_frame(aligned.len(), rec, |j, sink| {
+                let k = aligned[j];
+                let mut relay = FitRelay::new(PipelineStage::Poses, Some(k), sink);
+                body_pose(model, &labelled[j], options, &mut relay)
+                    .map_err(|e| {
+                        let instead = "unposing with the alignment's pose";
+                        warn_failed(
+                            &mut relay,
+                            &frames[k].name,
+                            "the model-only pose",
+                            &e,
+                            instead,
+                        )
+                    })
+                    .ok()
+            })?;
+            let unposing_states: Vec<&FitState> = poses
+                .iter()
+                .zip(&aligned)
+                .map(|(p, &k)| p.as_ref().unwrap_or(&aligned_state(k).state))
+                .collect();
+            let unposing_beta = mean_beta(model, &unposing_states);
+            let unposing_poses: Vec<Pose> =
+                unposing_states.iter().map(|s| s.pose.clone()).collect();
+            Ok((poses, unposing_poses, unposing_beta))
+        },
+    )?;
 
     // Fusion scan (section 4.2): every posed alignment unposed with its frame's pose and the
     // shared shape, the vertices its scan observes.
-    let clock = Stopwatch::start();
-    rec.send(PipelineEvent::StageStarted {
-        stage: PipelineStage::FusionScan,
-        frames: aligned.len(),
-    })?;
-    let posed_alignments: Vec<&[glam::DVec3]> = aligned
-        .iter()
-        .map(|&k| aligned_state(k).posed.as_slice())
-        .collect();
-    let mut unposing_poses: Vec<Pose> = unposing_states.iter().map(|s| s.pose.clone()).collect();
-    let observed: Vec<Vec<bool>> = aligned
-        .iter()
-        .map(|&k| {
-            observed_vertices(
-                &aligned_state(k).posed,
-                &input.frames[k].points,
-                options.fusion_scan.max_support_distance,
-            )
-        })
-        .collect();
-    let build_scan = |poses: &[Pose], beta: &[f64]| {
-        let refs: Vec<&Pose> = poses.iter().collect();
-        FusionScan::unposed(
-            model,
-            &posed_alignments,
-            &refs,
-            beta,
-            &labels.vertices,
-            &observed,
-            options.fusion_scan.max_inward_offset,
-        )
-        .map_err(|e| PipelineError::Stage {
-            stage: "fusion scan",
-            error: FitError::Invalid(e),
-        })
-    };
-    let mut fusion_scan = build_scan(&unposing_poses, &unposing_beta)?;
-    timings.fusion_scan = clock.elapsed();
-    rec.send(PipelineEvent::StageFinished {
-        stage: PipelineStage::FusionScan,
-        seconds: timings.fusion_scan,
-    })?;
+    let stage = PipelineStage::FusionScan;
+    let (posed_alignments, observed, mut fusion_scan) =
+        rec.stage(stage, aligned.len(), &mut timings.fusion_scan, |_| {
+            let posed_alignments: Vec<&[glam::DVec3]> = aligned
+                .iter()
+                .map(|&k| aligned_state(k).posed.as_slice())
+                .collect();
+            let observed: Vec<Vec<bool>> = aligned
+                .iter()
+                .map(|&k| {
+                    observed_vertices(
+                        &aligned_state(k).posed,
+                        &input.frames[k].points,
+                        options.fusion_scan.max_support_distance,
+                    )
+                })
+                .collect();
+            let scan = unposed_scan(
+                model,
+                &posed_alignments,
+                &unposing_poses,
+                &unposing_beta,
+                &labels.vertices,
+                &observed,
+                options,
+            )?;
+            Ok((posed_alignments, observed, scan))
+        })?;
 
     // Fusion shape (Eq. 7).
-    let clock = Stopwatch::start();
-    rec.send(PipelineEvent::StageStarted {
-        stage: PipelineStage::FusionShape,
-        frames: 1,
-    })?;
-    let mut fusion_shape = solve_fusion(model, &fusion_scan, &unposing_beta, options, &mut rec)?;
-    let mut unposing_beta = unposing_beta;
-    for _ in 0..options.fusion.refine_rounds {
-        let refined: Vec<Option<Pose>> = for_each_frame(aligned.len(), &mut rec, |j, sink| {
-            let k = aligned[j];
-            let mut relay = FitRelay::new(PipelineStage::FusionShape, Some(k), sink);
-            fusion_pose(
-                model,
-                &frames[k].points,
-                &labels.points[j],
-                &labels.vertices[j],
-                aligned_state(k),
-                &unposing_poses[j],
-                &fusion_shape,
-                options,
-                &mut relay,
-            )
-            .map_err(|e| {
-                if !relay.cancelled {
-                    let _ = relay.warn(format!(
-                        "{}: the pose on the fusion shape failed ({e}); keeping the model-only pose",
-                        frames[k].name
-                    ));
+    let stage = PipelineStage::FusionShape;
+    let (fusion_shape, unposing_beta) = rec.stage(stage, 1, &mut timings.fusion_shape, |rec| {
+        let mut fusion_shape = solve_fusion(model, &fusion_scan, &unposing_beta, options, rec)?;
+        let mut unposing_beta = unposing_beta;
+        for _ in 0..options.fusion.refine_rounds {
+            let refined: Vec<Option<Pose>> = for_each_frame(aligned.len(), rec, |j, sink| {
+                let k = aligned[j];
+                let mut relay = FitRelay::new(PipelineStage::FusionShape, Some(k), sink);
+                let pose = &unposing_poses[j];
+                fusion_pose(
+                    model,
+                    &labelled[j],
+                    pose,
+                    &fusion_shape,
+                    options,
+                    &mut relay,
+                )
+                .map_err(|e| {
+                    let (what, instead) = (
+                        "the pose on the fusion shape",
+                        "keeping the model-only pose",
+                    );
+                    warn_failed(&mut relay, &frames[k].name, what, &e, instead)
+                })
+                .ok()
+            })?;
+            for (pose, r) in unposing_poses.iter_mut().zip(refined) {
+                if let Some(r) = r {
+                    *pose = r;
                 }
-            })
-            .ok()
-        })?;
-        for (pose, r) in unposing_poses.iter_mut().zip(refined) {
-            if let Some(r) = r {
-                *pose = r;
             }
+            unposing_beta = fusion_shape.beta.clone();
+            fusion_scan = unposed_scan(
+                model,
+                &posed_alignments,
+                &unposing_poses,
+                &unposing_beta,
+                &labels.vertices,
+                &observed,
+                options,
+            )?;
+            fusion_shape = solve_fusion(model, &fusion_scan, &unposing_beta, options, rec)?;
         }
-        unposing_beta = fusion_shape.beta.clone();
-        fusion_scan = build_scan(&unposing_poses, &unposing_beta)?;
-        fusion_shape = solve_fusion(model, &fusion_scan, &unposing_beta, options, &mut rec)?;
-    }
-    timings.fusion_shape = clock.elapsed();
-    rec.send(PipelineEvent::StageFinished {
-        stage: PipelineStage::FusionShape,
-        seconds: timings.fusion_shape,
+        Ok((fusion_shape, unposing_beta))
     })?;
 
     // Tracking (Eq. 8), independent frames.
-    let clock = Stopwatch::start();
-    rec.send(PipelineEvent::StageStarted {
-        stage: PipelineStage::Tracking,
-        frames: aligned.len(),
-    })?;
-    let tracked: Vec<Result<TrackedFrame, String>> = for_each_frame(
-        aligned.len(),
-        &mut rec,
-        |j, sink| {
-            let k = aligned[j];
-            if sink(PipelineEvent::FrameStarted {
-                stage: PipelineStage::Tracking,
-                frame: k,
-                name: frames[k].stem.clone(),
-            })
-            .is_break()
-            {
-                return Err("cancelled".into());
-            }
-            let mut relay = FitRelay::new(PipelineStage::Tracking, Some(k), sink);
-            let r = track_frame(
-                model,
-                &frames[k].points,
-                &labels.points[j],
-                &labels.vertices[j],
-                aligned_state(k),
-                &unposing_poses[j],
-                &fusion_shape,
-                options,
-                &mut relay,
-            );
-            match r {
-                Ok(t) => {
-                    let _ = relay.send(PipelineEvent::FrameFinished {
-                        stage: PipelineStage::Tracking,
-                        frame: k,
-                        energies: t.energies,
-                        seconds: t.seconds,
-                    });
-                    Ok(t)
+    let stage = PipelineStage::Tracking;
+    let tracked: Vec<Result<TrackedFrame, String>> =
+        rec.stage(stage, aligned.len(), &mut timings.tracking, |rec| {
+            for_each_frame(aligned.len(), rec, |j, sink| {
+                let k = aligned[j];
+                if sink(PipelineEvent::FrameStarted {
+                    stage: PipelineStage::Tracking,
+                    frame: k,
+                    name: frames[k].stem.clone(),
+                })
+                .is_break()
+                {
+                    return Err("cancelled".into());
                 }
-                Err(e) => {
-                    if !relay.cancelled {
-                        let _ = relay.warn(format!(
-                            "{}: tracking failed ({e}); its body is the fusion shape in the alignment's pose",
-                            frames[k].name
-                        ));
+                let mut relay = FitRelay::new(PipelineStage::Tracking, Some(k), sink);
+                let pose = &unposing_poses[j];
+                match track_frame(
+                    model,
+                    &labelled[j],
+                    pose,
+                    &fusion_shape,
+                    options,
+                    &mut relay,
+                ) {
+                    Ok(t) => {
+                        let _ = relay.send(PipelineEvent::FrameFinished {
+                            stage: PipelineStage::Tracking,
+                            frame: k,
+                            energies: t.energies,
+                            seconds: t.seconds,
+                        });
+                        Ok(t)
                     }
-                    Err(e.to_string())
+                    Err(e) => {
+                        let instead = "its body is the fusion shape in the alignment's pose";
+                        warn_failed(&mut relay, &frames[k].name, "tracking", &e, instead);
+                        Err(e.to_string())
+                    }
                 }
-            }
-        },
-    )?;
-    timings.tracking = clock.elapsed();
-    rec.send(PipelineEvent::StageFinished {
-        stage: PipelineStage::Tracking,
-        seconds: timings.tracking,
-    })?;
+            })
+        })?;
 
     // Assemble.
     let mut tracked = tracked.into_iter();
@@ -441,6 +416,33 @@ pub fn fit_sequence_with(
         threads: worker_threads(),
         options: options.clone(),
         warnings: rec.warnings,
+    })
+}
+
+/// The fusion scan (section 4.2): the `posed_alignments` unposed with `poses` and the shared
+/// shape `beta`, keeping the `observed` vertices.
+fn unposed_scan(
+    model: &BodyModel,
+    posed_alignments: &[&[glam::DVec3]],
+    poses: &[Pose],
+    beta: &[f64],
+    vertex_labels: &[Vec<PointLabel>],
+    observed: &[Vec<bool>],
+    options: &PipelineOptions,
+) -> Result<FusionScan, PipelineError> {
+    let refs: Vec<&Pose> = poses.iter().collect();
+    FusionScan::unposed(
+        model,
+        posed_alignments,
+        &refs,
+        beta,
+        vertex_labels,
+        observed,
+        options.fusion_scan.max_inward_offset,
+    )
+    .map_err(|e| PipelineError::Stage {
+        stage: "fusion scan",
+        error: FitError::Invalid(e),
     })
 }
 

@@ -10,17 +10,16 @@
 //! detailed bodies 4.2 -> 6.8 mm), as in the single-frame fit (`docs/fitting.md`). g (Eq. 3)
 //! comes from the frame's alignment and its segmented cloth vertices (Fig. 3).
 
-use super::alignment::FrameAlignment;
+use super::free_form::FreeFormSteps;
 use super::fusion_shape::FusionShape;
+use super::labelled_frame::LabelledFrame;
 use super::options::PipelineOptions;
 use super::progress::FitRelay;
-use super::segmentation::set_skin_weights;
 use crate::fit::progress::Stopwatch;
 use crate::fit::{
     minimize, CouplingTarget, Energies, FitError, FitScan, FitStage, FitState, FreeVariables,
-    Objective, PointLabel, Problem, Workspace,
+    Objective, Problem, Workspace,
 };
-use crate::geometry::TriMesh;
 use crate::model::{BodyModel, Pose, PosedBody};
 use glam::DVec3;
 
@@ -46,35 +45,23 @@ pub const TRACKING_POSE: FitStage = FitStage::Custom("tracking pose");
 /// The free-form steps' name.
 pub const TRACKING_FREE_FORM: FitStage = FitStage::Custom("tracking free-form");
 
-/// Solves Eq. 8 for one frame: `points` (internal frame) with `labels`, started from `pose`,
-/// coupled to `fusion`; g (Eq. 3) from the frame's `alignment` and its `vertex_labels`.
-#[allow(clippy::too_many_arguments)]
+/// Solves Eq. 8 for one labelled `frame` (g of Eq. 3 from its alignment), started from `pose`,
+/// coupled to `fusion`.
 pub fn track_frame(
     model: &BodyModel,
-    points: &[DVec3],
-    labels: &[PointLabel],
-    vertex_labels: &[PointLabel],
-    alignment: &FrameAlignment,
+    frame: &LabelledFrame,
     pose: &Pose,
     fusion: &FusionShape,
     options: &PipelineOptions,
     relay: &mut FitRelay,
 ) -> Result<TrackedFrame, FitError> {
     let clock = Stopwatch::start();
-    let mut scan = FitScan::new(points, Some(labels))?;
-    if scan.skin_count() > 0 {
-        let mesh = TriMesh::new(alignment.posed.clone(), model.data().triangles.clone())?;
-        set_skin_weights(&mut scan, &mesh, vertex_labels, &options.skin_weight)?;
-    }
+    let mut scan = frame.weighted_scan(model, &options.skin_weight, None)?;
     let objective = tracking_objective(fusion, options);
     let o = &options.tracking;
     let mut ws = Workspace::new();
-    let mut state = FitState {
-        template: Some(fusion.template.clone()),
-        beta: fusion.beta.clone(),
-        pose: pose.clone(),
-    };
-    let mut iterations = pose_on_fusion(
+    let mut state = on_fusion(fusion, pose);
+    let pose_iterations = pose_on_fusion(
         model, &scan, &objective, &mut state, options, &mut ws, relay,
     )?;
     let free = if o.free_pose {
@@ -86,41 +73,33 @@ pub fn track_frame(
             ..FreeVariables::tracking(model)
         }
     };
-    if o.subsample > 0 && o.subsample < scan.len() {
-        let sub = scan.subsample(o.subsample);
-        let problem = Problem {
-            model,
-            scan: &sub,
-            objective,
-            free,
-            stage: TRACKING_FREE_FORM,
-        };
-        iterations += minimize(&problem, &mut state, &o.subsample_solver, &mut ws, relay)?
-            .iterations
-            .len();
-    }
-    let problem = Problem {
-        model,
-        scan: &scan,
+    let steps = FreeFormSteps {
         objective,
         free,
         stage: TRACKING_FREE_FORM,
+        subsample: o.subsample,
+        subsample_solver: &o.subsample_solver,
+        full_solver: &o.full_solver,
     };
-    iterations += minimize(&problem, &mut state, &o.full_solver, &mut ws, relay)?
-        .iterations
-        .len();
-    let energies = ws.evaluate(&problem, &state)?;
-    let cloth = scan.len() - scan.skin_count();
-    let inside_fraction = ws.data.inside_count as f64 / cloth.max(1) as f64;
+    let end = steps.run(model, &mut scan, &mut state, &mut ws, relay, |_, _| Ok(()))?;
     let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
     Ok(TrackedFrame {
         state,
         posed,
-        energies,
-        inside_fraction,
-        iterations,
+        energies: end.energies,
+        inside_fraction: end.inside_fraction,
+        iterations: pose_iterations + end.iterations,
         seconds: clock.elapsed(),
     })
+}
+
+/// The fusion shape `T_Fu` (template and beta) in `pose`: where Eq. 8 starts.
+fn on_fusion(fusion: &FusionShape, pose: &Pose) -> FitState {
+    FitState {
+        template: Some(fusion.template.clone()),
+        beta: fusion.beta.clone(),
+        pose: pose.clone(),
+    }
 }
 
 /// The objective of Eq. 8: section 4.1's terms with E_cpl coupled to `T_Fu` at
@@ -173,28 +152,16 @@ pub fn pose_on_fusion(
 /// A frame's pose on the fusion shape alone (the pose-only step of Eq. 8 from `pose`): the
 /// pose the alignment is unposed with when the fusion is refined
 /// ([`FusionOptions::refine_rounds`](super::FusionOptions)).
-#[allow(clippy::too_many_arguments)]
 pub fn fusion_pose(
     model: &BodyModel,
-    points: &[DVec3],
-    labels: &[PointLabel],
-    vertex_labels: &[PointLabel],
-    alignment: &FrameAlignment,
+    frame: &LabelledFrame,
     pose: &Pose,
     fusion: &FusionShape,
     options: &PipelineOptions,
     relay: &mut FitRelay,
 ) -> Result<Pose, FitError> {
-    let mut scan = FitScan::new(points, Some(labels))?;
-    if scan.skin_count() > 0 {
-        let mesh = TriMesh::new(alignment.posed.clone(), model.data().triangles.clone())?;
-        set_skin_weights(&mut scan, &mesh, vertex_labels, &options.skin_weight)?;
-    }
-    let mut state = FitState {
-        template: Some(fusion.template.clone()),
-        beta: fusion.beta.clone(),
-        pose: pose.clone(),
-    };
+    let scan = frame.weighted_scan(model, &options.skin_weight, None)?;
+    let mut state = on_fusion(fusion, pose);
     let objective = tracking_objective(fusion, options);
     pose_on_fusion(
         model,
