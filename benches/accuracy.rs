@@ -16,14 +16,16 @@
 #[path = "../tests/pipeline_common/mod.rs"]
 mod common;
 
-use bodyfuse::fit::{fit_single_frame, FitScan, NoProgress, PointLabel, SingleFrameOptions};
+use bodyfuse::fit::{fit_single_frame, FitScan, NoProgress, SingleFrameOptions};
 use bodyfuse::model::default_model::default_model;
 use bodyfuse::model::{BodyModel, PosedBody};
 use bodyfuse::pipeline::parallel::for_each_frame;
+use bodyfuse::pipeline::segmentation::default_segmenter;
 use bodyfuse::pipeline::{
-    fit_sequence_with, prepare_input, AllCloth, ColourSegmenter, NoPipelineProgress,
-    PipelineOptions, SequenceResult, StageTimings,
+    fit_sequence_with, prepare_input, NoPipelineProgress, PipelineOptions, SequenceResult,
+    StageTimings,
 };
+use bodyfuse::synth::fit_labels;
 use bodyfuse::synth::motion::MOTIONS;
 use bodyfuse::synth::outfit::OUTFITS;
 use common::{error_mm, fusion_posed_mm, score, synthetic, Synthetic};
@@ -90,17 +92,7 @@ fn single_frames(model: &BodyModel, truth: &Synthetic) -> Vec<(f64, f64)> {
     let options = SingleFrameOptions::default();
     for_each_frame(input.frames.len(), &mut NoPipelineProgress, |k, _| {
         let f = &truth.frames[k];
-        let labels: Vec<PointLabel> = f
-            .labels
-            .iter()
-            .map(|&l| {
-                if l == 0 {
-                    PointLabel::Skin
-                } else {
-                    PointLabel::Cloth
-                }
-            })
-            .collect();
+        let labels = fit_labels(&f.labels);
         let scan = FitScan::new(&input.frames[k].points, Some(&labels)).expect("scan");
         match fit_single_frame(model, &scan, &options, &mut NoProgress) {
             Ok(fit) => {
@@ -154,27 +146,14 @@ fn run_pipeline(
     all_cloth: bool,
 ) -> (SequenceResult, common::Scores, f64) {
     let options = PipelineOptions::default();
-    let result = if all_cloth {
-        let mut seg = AllCloth {
-            reason: "requested".into(),
-        };
-        fit_sequence_with(
-            model,
-            truth.sequence(),
-            &options,
-            &mut seg,
-            &mut NoPipelineProgress,
-        )
-    } else {
-        let mut seg = ColourSegmenter::default();
-        fit_sequence_with(
-            model,
-            truth.sequence(),
-            &options,
-            &mut seg,
-            &mut NoPipelineProgress,
-        )
-    }
+    let mut seg = default_segmenter(all_cloth);
+    let result = fit_sequence_with(
+        model,
+        truth.sequence(),
+        &options,
+        seg.as_mut(),
+        &mut NoPipelineProgress,
+    )
     .expect("the pipeline fits a synthetic sequence");
     let mut s = score(model, &result, truth);
     let canonical = s.fusion_mm;

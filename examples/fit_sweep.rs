@@ -13,22 +13,12 @@ use bodyfuse::fit::*;
 use bodyfuse::geometry::{SurfaceIndex, TriMesh};
 use bodyfuse::model::default_model::default_model;
 use bodyfuse::model::{BodyModel, PosedBody};
-use bodyfuse::synth::scanner::ScannerConfig;
 use bodyfuse::synth::{Generator, SynthConfig, SynthFrame};
 use glam::DVec3;
 use std::collections::HashMap;
 
 fn frame(model: &BodyModel, outfit: &str, motion: &str, k: usize, points: usize) -> SynthFrame {
-    let config = SynthConfig {
-        outfit: outfit.into(),
-        motion: motion.into(),
-        frames: 8,
-        scanner: ScannerConfig {
-            points,
-            ..ScannerConfig::default()
-        },
-        ..SynthConfig::default()
-    };
+    let config = SynthConfig::scanned(outfit, motion, 8, points);
     Generator::new(model, config).unwrap().frame(k)
 }
 

@@ -7,22 +7,12 @@ use bodyfuse::fit::*;
 use bodyfuse::geometry::{SurfaceIndex, TriMesh};
 use bodyfuse::model::default_model::default_model;
 use bodyfuse::model::{BodyModel, PosedBody};
-use bodyfuse::synth::scanner::ScannerConfig;
-use bodyfuse::synth::{Generator, SynthConfig, SynthFrame};
+use bodyfuse::synth::{fit_labels, Generator, SynthConfig, SynthFrame};
 use glam::{DMat3, DVec3};
 use std::ops::ControlFlow;
 
 fn frame(model: &BodyModel, outfit: &str, motion: &str, k: usize, points: usize) -> SynthFrame {
-    let config = SynthConfig {
-        outfit: outfit.into(),
-        motion: motion.into(),
-        frames: 8,
-        scanner: ScannerConfig {
-            points,
-            ..ScannerConfig::default()
-        },
-        ..SynthConfig::default()
-    };
+    let config = SynthConfig::scanned(outfit, motion, 8, points);
     Generator::new(model, config).unwrap().frame(k)
 }
 
@@ -91,18 +81,7 @@ fn clothed_body_stays_inside_the_cloth_and_beats_a_naive_fit() {
     let model = default_model();
     for (outfit, motion, k) in [("soccer", "hips", 3), ("shortlong", "tilt_twist_left", 4)] {
         let truth = frame(model, outfit, motion, k, 20_000);
-        let labels: Vec<PointLabel> = truth
-            .scan
-            .labels
-            .iter()
-            .map(|&l| {
-                if l == 0 {
-                    PointLabel::Skin
-                } else {
-                    PointLabel::Cloth
-                }
-            })
-            .collect();
+        let labels = fit_labels(&truth.scan.labels);
         let scan = FitScan::new(&truth.scan.positions, Some(&labels)).unwrap();
         let fit = fit_single_frame(
             model,

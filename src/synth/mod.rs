@@ -100,6 +100,23 @@ impl Default for SynthConfig {
     }
 }
 
+impl SynthConfig {
+    /// The default subject in `outfit` performing `motion` over `frames` frames, each scanned
+    /// with about `points` points (the default scanner otherwise).
+    pub fn scanned(outfit: &str, motion: &str, frames: usize, points: usize) -> Self {
+        Self {
+            outfit: outfit.into(),
+            motion: motion.into(),
+            frames,
+            scanner: ScannerConfig {
+                points,
+                ..ScannerConfig::default()
+            },
+            ..Self::default()
+        }
+    }
+}
+
 /// One generated frame (metres, model frame; the files are in millimetres).
 #[derive(Clone, Debug)]
 pub struct SynthFrame {
@@ -424,4 +441,19 @@ impl<'m> Generator<'m> {
 /// The label code of a [`PointLabel`] (for tests and tools).
 pub fn label_code(label: PointLabel) -> u8 {
     label as u8
+}
+
+/// The fitting's skin/cloth labels of ground-truth label codes ([`ScanFrame::labels`]): skin
+/// points are skin, every other point is cloth (the floor and outliers included).
+pub fn fit_labels(codes: &[u8]) -> Vec<crate::fit::PointLabel> {
+    codes
+        .iter()
+        .map(|&code| {
+            if code == PointLabel::Skin as u8 {
+                crate::fit::PointLabel::Skin
+            } else {
+                crate::fit::PointLabel::Cloth
+            }
+        })
+        .collect()
 }

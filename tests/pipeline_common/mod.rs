@@ -3,13 +3,12 @@
 #![allow(dead_code)]
 
 use bodyfuse::eval::registration_error;
-use bodyfuse::fit::PointLabel;
 use bodyfuse::geometry::TriMesh;
 use bodyfuse::model::BodyModel;
 use bodyfuse::pipeline::{FrameSelection, ProvidedLabels, ScanSequence, SequenceResult};
 use bodyfuse::synth::files::scan_ply;
 use bodyfuse::synth::scanner::ScannerConfig;
-use bodyfuse::synth::{Generator, SynthConfig};
+use bodyfuse::synth::{fit_labels, Generator, SynthConfig};
 use glam::DVec3;
 
 /// One synthetic frame: its scan file and what is true about it (metres, model frame).
@@ -100,20 +99,7 @@ impl Synthetic {
                 .frames
                 .iter()
                 .enumerate()
-                .map(|(k, f)| {
-                    let l = f
-                        .labels
-                        .iter()
-                        .map(|&l| {
-                            if l == 0 {
-                                PointLabel::Skin
-                            } else {
-                                PointLabel::Cloth
-                            }
-                        })
-                        .collect();
-                    (k, l)
-                })
+                .map(|(k, f)| (k, fit_labels(&f.labels)))
                 .collect(),
             mode: "ground-truth labels".into(),
         }
