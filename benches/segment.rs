@@ -7,38 +7,26 @@
 //! the alignment the fitting will provide (the naked body, so loose cloth stands off it more
 //! than it would off a cloth alignment).
 
+#[path = "../tests/segment_common/mod.rs"]
+mod segment_common;
+
 use bodyfuse::eval::{vertex_majority_agreement, SegmentationScore};
 use bodyfuse::model::default_model::default_model;
 use bodyfuse::random::SplitMix;
 use bodyfuse::segment::{segment_sequence, Colours, FrameColours, SegmentOptions, Segmentation};
-use bodyfuse::synth::{Generator, SynthConfig, SynthFrame};
+use bodyfuse::synth::scanner::ScannerConfig;
+use bodyfuse::synth::SynthFrame;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use glam::DVec3;
+use segment_common::{hips_sequence, OUTFITS};
 
 const FRAMES: usize = 4;
 
-const OUTFITS: [(&str, &str); 4] = [
-    ("shortlong", "male-average"),
-    ("soccer", "female-curvy"),
-    ("skirt", "female-average"),
-    ("minimal", "male-tall"),
-];
-
 /// A full-size sequence (150k points per frame, the generator's default).
 fn sequence(outfit: &str, subject: &str) -> Vec<SynthFrame> {
-    let config = SynthConfig {
-        outfit: outfit.into(),
-        subject: subject.into(),
-        motion: "hips".into(),
-        frames: FRAMES,
-        seed: 3,
-        ..SynthConfig::default()
-    };
-    let generator = Generator::new(default_model(), config).expect("valid configuration");
-    (0..FRAMES).map(|k| generator.frame(k)).collect()
+    hips_sequence(outfit, subject, FRAMES, ScannerConfig::default(), 3)
 }
 
-/// The colours with a fraction of them replaced by uniformly random ones.
 fn corrupt(frames: &[SynthFrame], fraction: f64) -> Vec<Vec<[u8; 3]>> {
     let mut rng = SplitMix::new(77);
     frames

@@ -6,44 +6,31 @@
 //! ground-truth body of each frame (`SynthFrame::body`, the model's topology) stands in for it.
 //! It is the naked body, so loose cloth stands off it more than it would off a cloth alignment.
 
+mod segment_common;
+
 use bodyfuse::eval::{vertex_majority_agreement, SegmentationScore};
 use bodyfuse::model::default_model::default_model;
 use bodyfuse::random::SplitMix;
 use bodyfuse::segment::*;
 use bodyfuse::synth::scanner::ScannerConfig;
-use bodyfuse::synth::{Generator, SynthConfig, SynthFrame};
+use bodyfuse::synth::SynthFrame;
 use glam::DVec3;
+use segment_common::{hips_sequence, OUTFITS};
 use std::sync::OnceLock;
 
 const FRAMES: usize = 3;
 const POINTS: usize = 10_000;
 
-/// The test sequences (generated once): outfit and the subject wearing it (light to dark skin).
-const SEQUENCES: [(&str, &str); 4] = [
-    ("shortlong", "male-average"),
-    ("soccer", "female-curvy"),
-    ("skirt", "female-average"),
-    ("minimal", "male-tall"),
-];
-
+/// The test sequences (generated once), one per outfit.
 fn sequence(index: usize) -> &'static [SynthFrame] {
     static CACHE: [OnceLock<Vec<SynthFrame>>; 4] = [const { OnceLock::new() }; 4];
     CACHE[index].get_or_init(|| {
-        let (outfit, subject) = SEQUENCES[index];
-        let config = SynthConfig {
-            outfit: outfit.into(),
-            subject: subject.into(),
-            motion: "hips".into(),
-            frames: FRAMES,
-            scanner: ScannerConfig {
-                points: POINTS,
-                ..ScannerConfig::default()
-            },
-            seed: 5,
-            ..SynthConfig::default()
+        let (outfit, subject) = OUTFITS[index];
+        let scanner = ScannerConfig {
+            points: POINTS,
+            ..ScannerConfig::default()
         };
-        let generator = Generator::new(default_model(), config).unwrap();
-        (0..FRAMES).map(|k| generator.frame(k)).collect()
+        hips_sequence(outfit, subject, FRAMES, scanner, 5)
     })
 }
 
@@ -83,7 +70,7 @@ fn vertex_accuracy(frames: &[SynthFrame], s: &Segmentation) -> f64 {
 #[test]
 fn accuracy_per_outfit() {
     let model = default_model();
-    for (index, (outfit, subject)) in SEQUENCES.iter().enumerate() {
+    for (index, (outfit, subject)) in OUTFITS.iter().enumerate() {
         let frames = sequence(index);
         let (input, alignments) = inputs(frames);
         let s = segment_sequence(&input, &alignments, model, &SegmentOptions::default()).unwrap();
