@@ -10,11 +10,9 @@
 
 use bodyfuse::fit::{fit_single_frame, FitEvent, FitScan, PointLabel, SingleFrameOptions};
 use bodyfuse::io::convention::{detect_convention, Choice};
-use bodyfuse::io::ply::{write_ply_to_vec, Format, PlyMesh};
 use bodyfuse::io::scan::read_scan;
 use bodyfuse::model::default_model::default_model;
-use bodyfuse::model::normals::vertex_normals;
-use glam::DVec3;
+use bodyfuse::output::frame_mesh::mesh_ply;
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 
@@ -102,25 +100,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         100.0 * fit.inside_fraction
     );
 
-    let triangles = &model.data().triangles;
-    let to_file = |v: &DVec3| convention.to_file(v.as_vec3());
-    let normals = vertex_normals(&fit.posed, triangles);
-    let mesh = PlyMesh {
-        positions: fit.posed.iter().map(to_file).collect(),
-        normals: Some(
-            normals
-                .iter()
-                .map(|n| convention.up.from_y_up(n.as_vec3()))
-                .collect(),
-        ),
-        colors: None,
-        triangles: triangles.clone(),
-    };
     let comment = format!("bodyfuse single-frame fit of {}", scan.name);
-    std::fs::write(
-        &output,
-        write_ply_to_vec(&mesh, Format::BinaryLittleEndian, &[&comment])?,
+    let ply = mesh_ply(
+        &fit.posed,
+        &model.data().triangles,
+        &convention,
+        &[&comment],
     )?;
+    std::fs::write(&output, ply)?;
     println!("wrote {} ({})", output.display(), convention.units.name());
     Ok(())
 }
