@@ -241,32 +241,27 @@ pub fn fit_sequence_with(
     // Fusion scan (section 4.2): every posed alignment unposed with its frame's pose and the
     // shared shape, the vertices its scan observes.
     let stage = PipelineStage::FusionScan;
-    let (posed_alignments, observed, mut fusion_scan) =
+    let (sources, mut fusion_scan) =
         rec.stage(stage, aligned.len(), &mut timings.fusion_scan, |_| {
-            let posed_alignments: Vec<&[glam::DVec3]> = aligned
-                .iter()
-                .map(|&k| aligned_state(k).posed.as_slice())
-                .collect();
-            let observed: Vec<Vec<bool>> = aligned
-                .iter()
-                .map(|&k| {
-                    observed_vertices(
-                        &aligned_state(k).posed,
-                        &input.frames[k].points,
-                        options.fusion_scan.max_support_distance,
-                    )
-                })
-                .collect();
-            let scan = unposed_scan(
-                model,
-                &posed_alignments,
-                &unposing_poses,
-                &unposing_beta,
-                &labels.vertices,
-                &observed,
-                options,
-            )?;
-            Ok((posed_alignments, observed, scan))
+            let sources = ScanSources {
+                posed_alignments: aligned
+                    .iter()
+                    .map(|&k| aligned_state(k).posed.as_slice())
+                    .collect(),
+                vertex_labels: &labels.vertices,
+                observed: aligned
+                    .iter()
+                    .map(|&k| {
+                        observed_vertices(
+                            &aligned_state(k).posed,
+                            &input.frames[k].points,
+                            options.fusion_scan.max_support_distance,
+                        )
+                    })
+                    .collect(),
+            };
+            let scan = sources.unposed(model, &unposing_poses, &unposing_beta, options)?;
+            Ok((sources, scan))
         })?;
 
     // Fusion shape (Eq. 7).
@@ -302,15 +297,7 @@ pub fn fit_sequence_with(
                 }
             }
             unposing_beta = fusion_shape.beta.clone();
-            fusion_scan = unposed_scan(
-                model,
-                &posed_alignments,
-                &unposing_poses,
-                &unposing_beta,
-                &labels.vertices,
-                &observed,
-                options,
-            )?;
+            fusion_scan = sources.unposed(model, &unposing_poses, &unposing_beta, options)?;
             fusion_shape = solve_fusion(model, &fusion_scan, &unposing_beta, options, rec)?;
         }
         Ok((fusion_shape, unposing_beta))
@@ -419,31 +406,40 @@ pub fn fit_sequence_with(
     })
 }
 
-/// The fusion scan (section 4.2): the `posed_alignments` unposed with `poses` and the shared
-/// shape `beta`, keeping the `observed` vertices.
-fn unposed_scan(
-    model: &BodyModel,
-    posed_alignments: &[&[glam::DVec3]],
-    poses: &[Pose],
-    beta: &[f64],
-    vertex_labels: &[Vec<PointLabel>],
-    observed: &[Vec<bool>],
-    options: &PipelineOptions,
-) -> Result<FusionScan, PipelineError> {
-    let refs: Vec<&Pose> = poses.iter().collect();
-    FusionScan::unposed(
-        model,
-        posed_alignments,
-        &refs,
-        beta,
-        vertex_labels,
-        observed,
-        options.fusion_scan.max_inward_offset,
-    )
-    .map_err(|e| PipelineError::Stage {
-        stage: "fusion scan",
-        error: FitError::Invalid(e),
-    })
+/// What the fusion scan (section 4.2) is made of, whatever poses and shape unpose it.
+struct ScanSources<'a> {
+    /// Each aligned frame's posed alignment.
+    posed_alignments: Vec<&'a [glam::DVec3]>,
+    /// Their vertices' skin/cloth labels.
+    vertex_labels: &'a [Vec<PointLabel>],
+    /// Their vertices that the frame's scan observes.
+    observed: Vec<Vec<bool>>,
+}
+
+impl ScanSources<'_> {
+    /// The fusion scan: the posed alignments unposed with `poses` and the shared shape `beta`.
+    fn unposed(
+        &self,
+        model: &BodyModel,
+        poses: &[Pose],
+        beta: &[f64],
+        options: &PipelineOptions,
+    ) -> Result<FusionScan, PipelineError> {
+        let refs: Vec<&Pose> = poses.iter().collect();
+        FusionScan::unposed(
+            model,
+            &self.posed_alignments,
+            &refs,
+            beta,
+            self.vertex_labels,
+            &self.observed,
+            options.fusion_scan.max_inward_offset,
+        )
+        .map_err(|e| PipelineError::Stage {
+            stage: "fusion scan",
+            error: FitError::Invalid(e),
+        })
+    }
 }
 
 /// Eq. 7 on `scan` from `beta`, its progress relayed.
