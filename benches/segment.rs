@@ -12,40 +12,18 @@ mod segment_common;
 
 use bodyfuse::eval::{vertex_majority_agreement, SegmentationScore};
 use bodyfuse::model::default_model::default_model;
-use bodyfuse::random::SplitMix;
 use bodyfuse::segment::{segment_sequence, Colours, FrameColours, SegmentOptions, Segmentation};
 use bodyfuse::synth::scanner::ScannerConfig;
 use bodyfuse::synth::SynthFrame;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use glam::DVec3;
-use segment_common::{hips_sequence, OUTFITS};
+use segment_common::{hips_sequence, stray_colours, OUTFITS};
 
 const FRAMES: usize = 4;
 
 /// A full-size sequence (150k points per frame, the generator's default).
 fn sequence(outfit: &str, subject: &str) -> Vec<SynthFrame> {
     hips_sequence(outfit, subject, FRAMES, ScannerConfig::default(), 3)
-}
-
-fn corrupt(frames: &[SynthFrame], fraction: f64) -> Vec<Vec<[u8; 3]>> {
-    let mut rng = SplitMix::new(77);
-    frames
-        .iter()
-        .map(|f| {
-            f.scan
-                .colours
-                .iter()
-                .map(|&c| {
-                    if rng.unit() < fraction {
-                        let x = rng.next_u64().to_le_bytes();
-                        [x[0], x[1], x[2]]
-                    } else {
-                        c
-                    }
-                })
-                .collect()
-        })
-        .collect()
 }
 
 fn run(frames: &[SynthFrame], colours: &[Vec<[u8; 3]>]) -> Segmentation {
@@ -96,13 +74,13 @@ fn bench(c: &mut Criterion) {
     let mut kept = Vec::new();
     for (outfit, subject) in OUTFITS {
         let frames = sequence(outfit, subject);
-        let clean = corrupt(&frames, 0.0);
+        let clean = stray_colours(&frames, 0.0, 77);
         report(
             &format!("{outfit} ({subject})"),
             &frames,
             &run(&frames, &clean),
         );
-        let noisy = corrupt(&frames, 0.1);
+        let noisy = stray_colours(&frames, 0.1, 77);
         report(
             &format!("{outfit} ({subject}), 10% random"),
             &frames,

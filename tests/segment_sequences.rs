@@ -10,12 +10,11 @@ mod segment_common;
 
 use bodyfuse::eval::{vertex_majority_agreement, SegmentationScore};
 use bodyfuse::model::default_model::default_model;
-use bodyfuse::random::SplitMix;
 use bodyfuse::segment::*;
 use bodyfuse::synth::scanner::ScannerConfig;
 use bodyfuse::synth::SynthFrame;
 use glam::DVec3;
-use segment_common::{hips_sequence, OUTFITS};
+use segment_common::{hips_sequence, stray_colours, OUTFITS};
 use std::sync::OnceLock;
 
 const FRAMES: usize = 3;
@@ -120,24 +119,7 @@ fn stray_colours_are_smoothed_away() {
     // 15% of the points get uniformly random colours (mis-textured points): the outlier
     // components and the MRF keep the labels right.
     let frames = sequence(0);
-    let mut rng = SplitMix::new(21);
-    let corrupted: Vec<Vec<[u8; 3]>> = frames
-        .iter()
-        .map(|f| {
-            f.scan
-                .colours
-                .iter()
-                .map(|&c| {
-                    if rng.unit() < 0.15 {
-                        let x = rng.next_u64().to_le_bytes();
-                        [x[0], x[1], x[2]]
-                    } else {
-                        c
-                    }
-                })
-                .collect()
-        })
-        .collect();
+    let corrupted = stray_colours(frames, 0.15, 21);
     let input: Vec<FrameColours> = frames
         .iter()
         .zip(&corrupted)

@@ -2,6 +2,7 @@
 //! their synthetic sequences.
 
 use bodyfuse::model::default_model::default_model;
+use bodyfuse::random::SplitMix;
 use bodyfuse::synth::scanner::ScannerConfig;
 use bodyfuse::synth::{Generator, SynthConfig, SynthFrame};
 
@@ -32,4 +33,27 @@ pub fn hips_sequence(
     };
     let generator = Generator::new(default_model(), config).expect("valid configuration");
     (0..frames).map(|k| generator.frame(k)).collect()
+}
+
+/// The frames' colours with about `fraction` of the points given uniformly random colours
+/// (mis-textured points), drawn from `seed`.
+pub fn stray_colours(frames: &[SynthFrame], fraction: f64, seed: u64) -> Vec<Vec<[u8; 3]>> {
+    let mut rng = SplitMix::new(seed);
+    frames
+        .iter()
+        .map(|f| {
+            f.scan
+                .colours
+                .iter()
+                .map(|&c| {
+                    if rng.unit() < fraction {
+                        let x = rng.next_u64().to_le_bytes();
+                        [x[0], x[1], x[2]]
+                    } else {
+                        c
+                    }
+                })
+                .collect()
+        })
+        .collect()
 }
