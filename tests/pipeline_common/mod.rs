@@ -7,7 +7,6 @@ use bodyfuse::geometry::TriMesh;
 use bodyfuse::model::BodyModel;
 use bodyfuse::pipeline::{FrameSelection, ProvidedLabels, ScanSequence, SequenceResult};
 use bodyfuse::synth::files::scan_ply;
-use bodyfuse::synth::scanner::ScannerConfig;
 use bodyfuse::synth::{fit_labels, Generator, SynthConfig};
 use glam::DVec3;
 
@@ -47,15 +46,8 @@ pub fn synthetic(
     seed: u64,
 ) -> Synthetic {
     let config = SynthConfig {
-        outfit: outfit.into(),
-        motion: motion.into(),
-        frames,
-        scanner: ScannerConfig {
-            points,
-            ..ScannerConfig::default()
-        },
         seed,
-        ..SynthConfig::default()
+        ..SynthConfig::scanned(outfit, motion, frames, points)
     };
     let generator = Generator::new(model, config).expect("valid synthetic sequence");
     let frames = (0..frames)
