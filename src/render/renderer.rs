@@ -122,12 +122,7 @@ impl Renderer {
         positions: &[f32],
         colors: &[u8],
     ) -> Result<(), String> {
-        let buffers = PointBuffers::new(&self.gpu.device, positions, colors)?;
-        if self.bodies.len() <= index {
-            self.bodies.resize_with(index + 1, || None);
-        }
-        self.bodies[index] = Some(buffers);
-        Ok(())
+        upload(&self.gpu.device, &mut self.bodies, index, positions, colors)
     }
 
     /// True when frame `index` has a body.
@@ -143,12 +138,7 @@ impl Renderer {
         positions: &[f32],
         colors: &[u8],
     ) -> Result<(), String> {
-        let buffers = PointBuffers::new(&self.gpu.device, positions, colors)?;
-        if self.frames.len() <= index {
-            self.frames.resize_with(index + 1, || None);
-        }
-        self.frames[index] = Some(buffers);
-        Ok(())
+        upload(&self.gpu.device, &mut self.frames, index, positions, colors)
     }
 
     /// How many frame slots there are (some may still be loading).
@@ -279,4 +269,21 @@ impl Renderer {
             }
         }
     }
+}
+
+/// Uploads a point cloud (x y z per point, RGBA bytes per point) into slot `index` of `slots`,
+/// adding empty slots up to it as needed.
+fn upload(
+    device: &wgpu::Device,
+    slots: &mut Vec<Option<PointBuffers>>,
+    index: usize,
+    positions: &[f32],
+    colors: &[u8],
+) -> Result<(), String> {
+    let buffers = PointBuffers::new(device, positions, colors)?;
+    if slots.len() <= index {
+        slots.resize_with(index + 1, || None);
+    }
+    slots[index] = Some(buffers);
+    Ok(())
 }
