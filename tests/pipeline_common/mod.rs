@@ -3,13 +3,11 @@
 #![allow(dead_code)]
 
 use bodyfuse::eval::registration_error;
-use bodyfuse::fit::PointLabel;
 use bodyfuse::geometry::TriMesh;
 use bodyfuse::model::BodyModel;
 use bodyfuse::pipeline::{FrameSelection, ProvidedLabels, ScanSequence, SequenceResult};
 use bodyfuse::synth::files::scan_ply;
-use bodyfuse::synth::scanner::ScannerConfig;
-use bodyfuse::synth::{Generator, SynthConfig};
+use bodyfuse::synth::{fit_labels, Generator, SynthConfig};
 use glam::DVec3;
 
 /// One synthetic frame: its scan file and what is true about it (metres, model frame).
@@ -48,15 +46,8 @@ pub fn synthetic(
     seed: u64,
 ) -> Synthetic {
     let config = SynthConfig {
-        outfit: outfit.into(),
-        motion: motion.into(),
-        frames,
-        scanner: ScannerConfig {
-            points,
-            ..ScannerConfig::default()
-        },
         seed,
-        ..SynthConfig::default()
+        ..SynthConfig::scanned(outfit, motion, frames, points)
     };
     let generator = Generator::new(model, config).expect("valid synthetic sequence");
     let frames = (0..frames)
@@ -100,20 +91,7 @@ impl Synthetic {
                 .frames
                 .iter()
                 .enumerate()
-                .map(|(k, f)| {
-                    let l = f
-                        .labels
-                        .iter()
-                        .map(|&l| {
-                            if l == 0 {
-                                PointLabel::Skin
-                            } else {
-                                PointLabel::Cloth
-                            }
-                        })
-                        .collect();
-                    (k, l)
-                })
+                .map(|(k, f)| (k, fit_labels(&f.labels)))
                 .collect(),
             mode: "ground-truth labels".into(),
         }
