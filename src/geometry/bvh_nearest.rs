@@ -34,6 +34,7 @@ impl Bvh {
         let q4 = [Vec4::splat(q.x), Vec4::splat(q.y), Vec4::splat(q.z)];
         let slack = prune_slack(query.abs().max_element());
         let mut limit = prune_threshold(bound_d2, slack);
+        let mut bound = bound_d2;
         let stack = &mut stack.0;
         stack.clear();
         stack.push((0, 0.0));
@@ -42,7 +43,11 @@ impl Bvh {
                 continue;
             }
             if entry & LEAF_BIT != 0 {
-                limit = prune_threshold(visit((entry & !LEAF_BIT) as usize), slack);
+                let visited = visit((entry & !LEAF_BIT) as usize);
+                if visited != bound {
+                    bound = visited;
+                    limit = prune_threshold(bound, slack);
+                }
                 continue;
             }
             let node = &self.nodes[entry as usize];

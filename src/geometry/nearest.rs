@@ -68,6 +68,13 @@ impl Best {
     }
 }
 
+/// A BVH slot whose triangle passed the f32 prefilter, with its approximate squared distance.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Prefiltered {
+    approx: f32,
+    slot: u32,
+}
+
 /// One query's search: the exact best so far, its squared distance as the bound, and the f32
 /// form of the query for the leaf prefilter.
 pub(super) struct Search {
@@ -76,6 +83,8 @@ pub(super) struct Search {
     p4: [Vec4; 3],
     margin: f64,
     pub(super) bound: f64,
+    /// [`Search::threshold`] of `bound`, kept in step with it.
+    threshold: f32,
     best: Option<Best>,
 }
 
@@ -89,6 +98,7 @@ impl Search {
             p4: [Vec4::splat(q.x), Vec4::splat(q.y), Vec4::splat(q.z)],
             margin: PREFILTER_RELATIVE * (query.abs().max_element() + index.scale),
             bound: f64::INFINITY,
+            threshold: f32::MAX,
             best: None,
         }
     }
@@ -118,56 +128,94 @@ impl Search {
         };
         if self.best.is_none_or(|b| candidate.better_than(&b)) {
             self.bound = projection.distance_squared;
+            self.threshold = ((self.bound.sqrt() + self.margin).powi(2) as f32).min(f32::MAX);
             self.best = Some(candidate);
         }
     }
 
     /// The f32 threshold a prefiltered squared distance must not exceed to be evaluated.
+    #[inline]
     fn threshold(&self) -> f32 {
-        ((self.bound.sqrt() + self.margin).powi(2) as f32).min(f32::MAX)
+        self.threshold
     }
 
     /// Evaluates BVH leaf `leaf`: the f32 packet distance of its triangles, then the exact f64
     /// closest point of those that may beat the bound, nearest first. Returns the new bound.
     pub(super) fn visit_leaf(&mut self, index: &SurfaceIndex, leaf: usize) -> f64 {
-        let packet = &index.packets[leaf];
-        if packet.lower_bound_squared(self.q32) > self.threshold() {
+        if !self.disc_may_beat(index, leaf) {
             return self.bound;
         }
-        let approx = packet.distances_squared(self.p4);
-        let slots = index.bvh.leaf_slots(leaf);
-        let used = (1u32 << slots.len()) - 1;
-        let mut hits = approx.cmple(Vec4::splat(self.threshold())).bitmask() & used;
-        if hits == 0 {
-            return self.bound;
-        }
-        let approx = approx.to_array();
-        let first = slots.start;
-        // Nearest first, so the exact bound tightens before the others are judged.
-        while hits != 0 {
-            let mut lane = hits.trailing_zeros() as usize;
-            let mut rest = hits & (hits - 1);
-            while rest != 0 {
-                let other = rest.trailing_zeros() as usize;
-                rest &= rest - 1;
-                if approx[other] < approx[lane] {
-                    lane = other;
-                }
-            }
-            hits &= !(1 << lane);
-            if approx[lane] > self.threshold() {
-                break;
-            }
-            let slot = first + lane;
-            let triangle = index.slot_triangle[slot];
-            // The warm start's triangle was evaluated already.
-            if self.best.is_some_and(|b| b.triangle == triangle) {
-                continue;
-            }
-            let [a, b, c] = index.slot_corners[slot];
-            self.offer(triangle, closest_point_triangle(self.query, a, b, c));
+        let mut passed = [Prefiltered::default(); 4];
+        let n = self.prefilter_leaf(index, leaf, &mut passed, 0);
+        if n > 0 {
+            self.evaluate(index, &passed[..n]);
         }
         self.bound
+    }
+
+    /// Writes the triangles of BVH leaf `leaf` whose f32 distance may beat the bound to
+    /// `out[n..]` (room for four is needed) and returns the new count. Branch-free: every lane
+    /// is written, and only those that pass advance the count.
+    #[inline]
+    pub(super) fn prefilter_leaf(
+        &self,
+        index: &SurfaceIndex,
+        leaf: usize,
+        out: &mut [Prefiltered],
+        mut n: usize,
+    ) -> usize {
+        let approx = index.packets[leaf].distances_squared(self.p4);
+        let slots = index.bvh.leaf_slots(leaf);
+        let used = (1u32 << slots.len()) - 1;
+        let hits = approx.cmple(Vec4::splat(self.threshold())).bitmask() & used;
+        for (lane, &approx) in approx.to_array().iter().enumerate() {
+            out[n] = Prefiltered {
+                approx,
+                slot: (slots.start + lane) as u32,
+            };
+            n += (hits >> lane & 1) as usize;
+        }
+        n
+    }
+
+    /// Evaluates prefiltered triangles exactly: the nearest first (so the exact bound tightens
+    /// before the others are judged), then the rest that the bound has not since ruled out.
+    pub(super) fn evaluate(&mut self, index: &SurfaceIndex, passed: &[Prefiltered]) {
+        let Some(nearest) = passed
+            .iter()
+            .enumerate()
+            .min_by(|(_, x), (_, y)| x.approx.total_cmp(&y.approx))
+            .map(|(k, _)| k)
+        else {
+            return;
+        };
+        self.evaluate_one(index, passed[nearest]);
+        for (k, &candidate) in passed.iter().enumerate() {
+            if k != nearest {
+                self.evaluate_one(index, candidate);
+            }
+        }
+    }
+
+    /// The exact closest point of a prefiltered triangle, if it may still beat the bound.
+    #[inline]
+    fn evaluate_one(&mut self, index: &SurfaceIndex, candidate: Prefiltered) {
+        if candidate.approx > self.threshold() {
+            return;
+        }
+        let triangle = index.slot_triangle[candidate.slot as usize];
+        // The warm start's triangle was evaluated already.
+        if self.best.is_some_and(|b| b.triangle == triangle) {
+            return;
+        }
+        let [a, b, c] = index.slot_corners[candidate.slot as usize];
+        self.offer(triangle, closest_point_triangle(self.query, a, b, c));
+    }
+
+    /// Whether BVH leaf `leaf`'s bounding disc may hold a triangle that beats the bound.
+    #[inline]
+    pub(super) fn disc_may_beat(&self, index: &SurfaceIndex, leaf: usize) -> bool {
+        index.packets[leaf].lower_bound_squared(self.q32) <= self.threshold()
     }
 
     /// Completes the search with a BVH traversal from the current bound.

@@ -11,7 +11,7 @@
 use glam::{DVec3, Vec4};
 
 use super::bvh_nearest::{prune_slack, prune_threshold, LeafCandidates, TraversalStack};
-use super::nearest::{ClosestPoint, Search};
+use super::nearest::{ClosestPoint, Prefiltered, Search};
 use super::surface_index::SurfaceIndex;
 
 /// Most queries in one group.
@@ -32,8 +32,8 @@ impl SurfaceIndex {
         let n = queries.len().min(results.len());
         let mut stack = TraversalStack::default();
         let mut candidates = LeafCandidates::default();
-        // (query index, search, answered already)
-        let mut members: Vec<(usize, Search, bool)> = Vec::with_capacity(GROUP_SIZE);
+        let mut scratch = ScanScratch::default();
+        let mut members: Vec<Member> = Vec::with_capacity(GROUP_SIZE);
         // Groups span a few triangle spacings; a query whose bound reaches farther searches alone.
         let reach = GROUP_REACH * self.spacing;
         let mut previous: Option<u32> = None;
@@ -48,65 +48,127 @@ impl SurfaceIndex {
                 }
                 let mut search = Search::new(self, q);
                 let leader = members.is_empty();
-                if let Some(hint) = results[k].map(|r| r.triangle).or(previous) {
+                let own_hint = results[k].map(|r| r.triangle);
+                if let Some(hint) = own_hint.or(previous) {
                     search.offer_triangle(self, hint);
                 }
-                let alone = leader || search.bound > reach * reach;
-                if alone {
+                let done = leader || search.bound > reach * reach;
+                if done {
                     search.traverse(self, &mut stack);
                     if leader {
                         previous = search.best_triangle().or(previous);
                     }
                 }
-                members.push((k, search, alone));
+                members.push(Member {
+                    index: k,
+                    search,
+                    done,
+                    hinted: own_hint.is_some(),
+                });
             }
             let (mut lo, mut hi, mut radius2) = (DVec3::INFINITY, DVec3::NEG_INFINITY, 0.0f64);
             let mut pending = false;
-            for (_, search, _) in members.iter().filter(|(_, _, done)| !done) {
-                lo = lo.min(search.query());
-                hi = hi.max(search.query());
-                radius2 = radius2.max(search.bound);
+            for m in members.iter().filter(|m| !m.done) {
+                lo = lo.min(m.search.query());
+                hi = hi.max(m.search.query());
+                radius2 = radius2.max(m.search.bound);
                 pending = true;
             }
             if pending {
                 self.bvh
                     .leaves_near_box(lo, hi, radius2.sqrt(), &mut stack, &mut candidates);
-                for (_, search, _) in members.iter_mut().filter(|(_, _, done)| !done) {
-                    self.scan_candidates(search, &candidates);
+                // Without hints of their own, members also start from the answer just before
+                // them (a neighbour, tighter than the leader's).
+                let mut last = previous;
+                for m in members.iter_mut() {
+                    if !m.done {
+                        if let Some(t) =
+                            last.filter(|&t| !m.hinted && m.search.best_triangle() != Some(t))
+                        {
+                            m.search.offer_triangle(self, t);
+                        }
+                        self.scan_candidates(&mut m.search, &candidates, &mut scratch);
+                    }
+                    last = m.search.best_triangle().or(last);
                 }
             }
-            for (k, search, _) in members.drain(..) {
-                previous = search.best_triangle().or(previous);
-                results[k] = search.finish(self);
+            for m in members.drain(..) {
+                previous = m.search.best_triangle().or(previous);
+                results[m.index] = m.search.finish(self);
             }
             start = end;
         }
     }
 
-    /// Completes `search` over the collected leaves: their boxes four at a time, then the leaves
-    /// that may beat the bound.
-    fn scan_candidates(&self, search: &mut Search, candidates: &LeafCandidates) {
+    /// Completes `search` over the collected leaves in three branch-free passes where it can:
+    /// the leaves whose boxes and bounding discs are within the bound, their triangles that pass the f32
+    /// prefilter, then the exact evaluation of those, nearest first.
+    fn scan_candidates(
+        &self,
+        search: &mut Search,
+        candidates: &LeafCandidates,
+        scratch: &mut ScanScratch,
+    ) {
         let q = search.query();
         let qv = q.as_vec3();
         let q4 = [Vec4::splat(qv.x), Vec4::splat(qv.y), Vec4::splat(qv.z)];
-        let slack = prune_slack(q.abs().max_element());
-        let mut limit = Vec4::splat(prune_threshold(search.bound, slack));
-        for chunk in 0..candidates.leaves.len() {
-            let (min, max) = (&candidates.min[chunk], &candidates.max[chunk]);
+        let limit = Vec4::splat(prune_threshold(
+            search.bound,
+            prune_slack(q.abs().max_element()),
+        ));
+        let near = &mut scratch.leaves;
+        near.resize(4 * candidates.leaves.len(), 0);
+        let mut n_near = 0;
+        for ((min, max), leaves) in candidates
+            .min
+            .iter()
+            .zip(&candidates.max)
+            .zip(&candidates.leaves)
+        {
             let axis = |a: usize| {
                 let (min, max) = (Vec4::from_array(min[a]), Vec4::from_array(max[a]));
                 (min - q4[a]).max(q4[a] - max).max(Vec4::ZERO)
             };
             let (dx, dy, dz) = (axis(0), axis(1), axis(2));
-            let mut hits = (dx * dx + dy * dy + dz * dz).cmple(limit).bitmask();
-            while hits != 0 {
-                let lane = hits.trailing_zeros() as usize;
-                hits &= hits - 1;
-                let bound = search.visit_leaf(self, candidates.leaves[chunk][lane] as usize);
-                limit = Vec4::splat(prune_threshold(bound, slack));
+            let hits = (dx * dx + dy * dy + dz * dz).cmple(limit).bitmask();
+            for (lane, &leaf) in leaves.iter().enumerate() {
+                near[n_near] = leaf;
+                n_near += (hits >> lane & 1) as usize;
             }
         }
+        // Compacted in place: the leaves whose bounding discs pass too.
+        let mut n_disc = 0;
+        for k in 0..n_near {
+            let leaf = near[k];
+            near[n_disc] = leaf;
+            n_disc += search.disc_may_beat(self, leaf as usize) as usize;
+        }
+        let passed = &mut scratch.triangles;
+        passed.resize(4 * n_disc, Prefiltered::default());
+        let mut n = 0;
+        for &leaf in &near[..n_disc] {
+            n = search.prefilter_leaf(self, leaf as usize, passed, n);
+        }
+        search.evaluate(self, &passed[..n]);
     }
+}
+
+/// A query of the current group.
+struct Member {
+    /// Its index in the batch.
+    index: usize,
+    search: Search,
+    /// Answered by a search of its own (the group's first query, or a far one).
+    done: bool,
+    /// Warm-started from its own previous result.
+    hinted: bool,
+}
+
+/// Reused buffers of [`SurfaceIndex::scan_candidates`].
+#[derive(Default)]
+struct ScanScratch {
+    leaves: Vec<u32>,
+    triangles: Vec<Prefiltered>,
 }
 
 /// How many of the leading `queries` form a group: at most [`GROUP_SIZE`], with a bounding box
