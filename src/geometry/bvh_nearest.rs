@@ -6,8 +6,23 @@ use glam::{DVec3, Vec4};
 use super::bvh::{Bvh, LEAF_BIT};
 
 /// Reusable traversal stack for [`Bvh::nearest`] (one per thread or per batch).
+///
+/// Entries are sort keys: the f32 bits of a box's squared distance (non-negative, so they order
+/// like the distances) above the child index.
 #[derive(Debug, Clone, Default)]
-pub struct TraversalStack(Vec<(u32, f32)>);
+pub struct TraversalStack(Vec<u64>);
+
+/// A stack entry for `child` at squared distance `d2` (non-negative or +inf).
+#[inline(always)]
+fn key(child: u32, d2: f32) -> u64 {
+    (d2.to_bits() as u64) << 32 | child as u64
+}
+
+/// The child and squared distance of a stack entry.
+#[inline(always)]
+fn unkey(key: u64) -> (u32, f32) {
+    (key as u32, f32::from_bits((key >> 32) as u32))
+}
 
 /// Relative slack of the box pruning test (covers f32 rounding of boxes, query and distances).
 const PRUNE_RELATIVE: f64 = 1e-6;
@@ -37,8 +52,11 @@ impl Bvh {
         let mut bound = bound_d2;
         let stack = &mut stack.0;
         stack.clear();
-        stack.push((0, 0.0));
-        while let Some((entry, d)) = stack.pop() {
+        stack.push(key(0, 0.0));
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let (entry, d) = unkey(stack[top]);
             if d > limit {
                 continue;
             }
@@ -52,29 +70,26 @@ impl Bvh {
             }
             let node = &self.nodes[entry as usize];
             let d = node.distances_squared(&q4);
-            let mut hits = d.cmple(Vec4::splat(limit)).bitmask();
-            if hits == 0 {
-                continue;
+            let hits = d.cmple(Vec4::splat(limit));
+            // The children within the limit in order, farthest first so the nearest pops next,
+            // without branching on the distances: a sorting network on the keys (misses last),
+            // then all four written and only the hits kept.
+            let d = Vec4::select(hits, d, Vec4::INFINITY).to_array();
+            let mut k = [0; 4].map(|_| 0u64);
+            for (lane, k) in k.iter_mut().enumerate() {
+                *k = key(node.child[lane], d[lane]);
             }
-            // Push the children within the limit, farthest first, so the nearest pops next.
-            let d4 = d.to_array();
-            let mut lanes = [(0u32, 0f32); 4];
-            let mut n = 0;
-            while hits != 0 {
-                let lane = hits.trailing_zeros() as usize;
-                hits &= hits - 1;
-                let dist = d4[lane];
-                let mut i = n;
-                while i > 0 && lanes[i - 1].1 < dist {
-                    lanes[i] = lanes[i - 1];
-                    i -= 1;
-                }
-                lanes[i] = (node.child[lane], dist);
-                n += 1;
+            for (i, j) in [(0, 1), (2, 3), (0, 2), (1, 3), (1, 2)] {
+                (k[i], k[j]) = (k[i].min(k[j]), k[i].max(k[j]));
             }
-            for &entry in &lanes[..n] {
-                stack.push(entry);
+            let n = hits.bitmask().count_ones() as usize;
+            if stack.len() < top + 4 {
+                stack.resize(top + 4, 0);
             }
+            for i in 0..4 {
+                stack[top + i] = k[n.wrapping_sub(1 + i) & 3];
+            }
+            top += n;
         }
     }
 }
@@ -145,8 +160,9 @@ impl Bvh {
         let hi4 = [Vec4::splat(h.x), Vec4::splat(h.y), Vec4::splat(h.z)];
         let stack = &mut stack.0;
         stack.clear();
-        stack.push((0, 0.0));
-        while let Some((entry, _)) = stack.pop() {
+        stack.push(key(0, 0.0));
+        while let Some(entry) = stack.pop() {
+            let (entry, _) = unkey(entry);
             let node = &self.nodes[entry as usize];
             let gap = |axis: usize| {
                 let (min, max) = (
@@ -166,7 +182,7 @@ impl Bvh {
                 if child & LEAF_BIT != 0 {
                     out.push(child & !LEAF_BIT, node, lane);
                 } else {
-                    stack.push((child, 0.0));
+                    stack.push(key(child, 0.0));
                 }
             }
         }
