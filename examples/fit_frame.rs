@@ -73,7 +73,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         } = e
         {
             eprintln!(
-                "  {stage:?}: {iterations} iterations, energy {:.4e}",
+                "  {}: {iterations} iterations, energy {:.4e}",
+                stage.name(),
                 energies.total()
             );
         }

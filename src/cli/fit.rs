@@ -120,10 +120,7 @@ impl PipelineProgress for Display {
                 energies,
             } => {
                 let frame = frame.map_or(String::new(), |f| format!(" frame {}", f + 1));
-                let step = match step {
-                    bodyfuse::fit::FitStage::Custom(name) => name.to_string(),
-                    other => format!("{other:?}"),
-                };
+                let step = step.name();
                 let text = format!(
                     "{stage}{frame}: {step} iteration {iteration} on {points} points, E = {:.5} (skin {:.4}, outside {:.4}, fit {:.4}, coupling {:.4}, prior {:.4})",
                     energies.total(),

@@ -20,6 +20,20 @@ pub enum FitStage {
     Custom(&'static str),
 }
 
+impl FitStage {
+    /// The stage's name in progress reports: `orientation`, `coarse pose`, `model-only`,
+    /// `free-form`, or the caller's own (`alignment pose`, `tracking pose`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            FitStage::Orientation => "orientation",
+            FitStage::CoarsePose => "coarse pose",
+            FitStage::ModelOnly => "model-only",
+            FitStage::FreeForm => "free-form",
+            FitStage::Custom(name) => name,
+        }
+    }
+}
+
 /// Seconds spent per phase of one iteration.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct IterationTimings {

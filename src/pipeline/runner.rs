@@ -338,7 +338,8 @@ pub fn fit_sequence_with(
                         Ok(t)
                     }
                     Err(e) => {
-                        let instead = "its body is the fusion shape in the alignment's pose";
+                        let instead =
+                            "its body is the fusion shape in its model-only (or alignment) pose";
                         warn_failed(&mut relay, &frames[k].name, "tracking", &e, instead);
                         Err(e.to_string())
                     }

@@ -5,7 +5,6 @@
 //! message, but it sees the shared memory change. A nonzero flag, or a callback that throws,
 //! stops the run after the current solver iteration.
 
-use crate::fit::FitStage;
 use crate::pipeline::{PipelineEvent, PipelineProgress};
 use js_sys::{Function, Int32Array, Object, Reflect};
 use std::ops::ControlFlow;
@@ -64,18 +63,6 @@ impl PipelineProgress for JsProgress<'_> {
     }
 }
 
-/// The solver step's name: `init-orientation`, `model-only`, `free-form`, or the pipeline's own
-/// (`alignment pose`, `tracking pose`, ...).
-pub fn step_name(step: FitStage) -> &'static str {
-    match step {
-        FitStage::Orientation => "orientation",
-        FitStage::CoarsePose => "coarse pose",
-        FitStage::ModelOnly => "model-only",
-        FitStage::FreeForm => "free-form",
-        FitStage::Custom(name) => name,
-    }
-}
-
 /// The event as `{ kind, stage, frame, ... }` (see docs/browser.md for the fields per kind).
 pub fn event_object(event: &PipelineEvent) -> Object {
     let o = Object::new();
@@ -111,7 +98,7 @@ pub fn event_object(event: &PipelineEvent) -> Object {
             set("kind", "iteration".into());
             set("stage", stage.name().into());
             set("frame", frame(*f));
-            set("step", step_name(*step).into());
+            set("step", step.name().into());
             set("iteration", (*iteration as u32).into());
             set("points", (*points as u32).into());
             set("energy", energies.total().into());
