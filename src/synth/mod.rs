@@ -315,6 +315,20 @@ impl<'m> Generator<'m> {
         }
     }
 
+    /// Every frame's scan as a named PLY file (`<stem>.ply`, [`files::scan_ply`] with
+    /// `comment`), in frame order: what a user would drop on the page.
+    pub fn scan_files(&self, comment: &str) -> Vec<(String, Vec<u8>)> {
+        (0..self.frame_count())
+            .map(|k| {
+                let frame = self.frame(k);
+                (
+                    format!("{}.ply", frame.stem),
+                    files::scan_ply(&frame.scan, comment),
+                )
+            })
+            .collect()
+    }
+
     /// The rest-pose ground-truth body `T_GT` (metres).
     pub fn rest_body(&self) -> &[DVec3] {
         &self.subject.rest

@@ -2,7 +2,6 @@
 //! visit (and the browser tests) can load and fit something without any file.
 
 use crate::model::default_model::default_model;
-use crate::synth::files::scan_ply;
 use crate::synth::scanner::ScannerConfig;
 use crate::synth::{Generator, SynthConfig};
 use js_sys::{Array, Object, Reflect, Uint8Array};
@@ -35,16 +34,10 @@ pub fn demo_sequence(frames: u32, points: u32, seed: u32) -> Result<Array, JsErr
     let generator =
         Generator::new(default_model(), config).map_err(|e| JsError::new(&format!("demo: {e}")))?;
     let out = Array::new();
-    for k in 0..frames as usize {
-        let frame = generator.frame(k);
-        let bytes = scan_ply(&frame.scan, "bodyfuse demo sequence (synthetic)");
+    for (name, bytes) in generator.scan_files("bodyfuse demo sequence (synthetic)") {
         let entry = Object::new();
-        Reflect::set(
-            &entry,
-            &"name".into(),
-            &format!("{}.ply", frame.stem).into(),
-        )
-        .map_err(|_| JsError::new("demo: cannot build the file list"))?;
+        Reflect::set(&entry, &"name".into(), &name.into())
+            .map_err(|_| JsError::new("demo: cannot build the file list"))?;
         Reflect::set(&entry, &"bytes".into(), &Uint8Array::from(bytes.as_slice()))
             .map_err(|_| JsError::new("demo: cannot build the file list"))?;
         out.push(&entry);

@@ -10,7 +10,6 @@
 #![allow(dead_code)]
 
 use bodyfuse::pipeline::{Budget, FrameStatus, PipelineOptions, SequenceResult};
-use bodyfuse::synth::files::scan_ply;
 use bodyfuse::synth::scanner::ScannerConfig;
 use bodyfuse::synth::{Generator, SynthConfig};
 use glam::DVec3;
@@ -45,16 +44,9 @@ pub fn files() -> Vec<(String, Vec<u8>)> {
         seed: SEED,
         ..SynthConfig::default()
     };
-    let generator = Generator::new(model, config).expect("a valid synthetic sequence");
-    (0..FRAMES)
-        .map(|k| {
-            let frame = generator.frame(k);
-            (
-                format!("{}.ply", frame.stem),
-                scan_ply(&frame.scan, "tiny cross-target sequence"),
-            )
-        })
-        .collect()
+    Generator::new(model, config)
+        .expect("a valid synthetic sequence")
+        .scan_files("tiny cross-target sequence")
 }
 
 /// The pipeline options of [`WEB_OPTIONS`], built natively: the defaults with the preview budget.
