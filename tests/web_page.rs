@@ -205,3 +205,21 @@ async fn viewer_draws_on_a_webgl2_canvas_and_reads_pixels() {
     .await
     .is_err());
 }
+
+#[wasm_bindgen_test]
+fn mesh_splats_cover_each_triangle() {
+    use bodyfuse::render::mesh_splats::mesh_splats;
+    // One triangle: its 3 vertices, then its centroid and the 3 centroid-corner midpoints.
+    let vertices = [0.0, 0.0, 0.0, 3.0, 0.0, 0.0, 0.0, 3.0, 0.0];
+    let splats = mesh_splats(&vertices, &[0, 1, 2]).unwrap();
+    assert_eq!(splats.len(), 7 * 3);
+    assert_eq!(&splats[..9], &vertices);
+    assert_eq!(&splats[9..12], &[1.0, 1.0, 0.0]);
+    assert_eq!(&splats[12..15], &[0.5, 0.5, 0.0]);
+    assert_eq!(&splats[15..18], &[2.0, 0.5, 0.0]);
+    assert_eq!(&splats[18..21], &[0.5, 2.0, 0.0]);
+    let bad = mesh_splats(&vertices, &[0, 1, 3]).unwrap_err();
+    assert!(bad.contains("vertex index 3"), "{bad}");
+    assert!(mesh_splats(&vertices[..8], &[]).is_err());
+    assert!(mesh_splats(&vertices, &[0, 1]).is_err());
+}

@@ -75,7 +75,7 @@ impl Bvh {
             // without branching on the distances: a sorting network on the keys (misses last),
             // then all four written and only the hits kept.
             let d = Vec4::select(hits, d, Vec4::INFINITY).to_array();
-            let mut k = [0; 4].map(|_| 0u64);
+            let mut k = [0u64; 4];
             for (lane, k) in k.iter_mut().enumerate() {
                 *k = key(node.child[lane], d[lane]);
             }
