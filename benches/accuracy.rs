@@ -8,9 +8,10 @@
 //! plus seconds per stage and peak memory.
 //!
 //! `cargo bench --bench accuracy -- [--quick] [--outfits a,b] [--motions a,b] [--frames N]
-//! [--points P] [--threads N] [--seed S] [--no-single] [--json PATH]`
+//! [--points P] [--threads N] [--seed S] [--no-single] [--keep-floor] [--json PATH]`
 //! Defaults: every outfit and motion, 30 frames of 150,000 points, one thread. `--quick`:
-//! soccer and shortlong, hips, 8 frames of 30,000 points. The table goes to stdout, the JSON to
+//! soccer and shortlong, hips, 8 frames of 30,000 points. `--keep-floor`: fit the scans' floor
+//! points (as cloth) instead of dropping them. The table goes to stdout, the JSON to
 //! `$CARGO_TARGET_DIR/accuracy.json` (or `target/`).
 
 #[path = "../tests/pipeline_common/mod.rs"]
@@ -40,6 +41,7 @@ struct Args {
     threads: usize,
     seed: u64,
     single: bool,
+    keep_floor: bool,
     json: std::path::PathBuf,
 }
 
@@ -53,6 +55,7 @@ fn parse_args() -> Args {
         threads: 1,
         seed: 0,
         single: true,
+        keep_floor: false,
         json: std::path::Path::new(&target).join("accuracy.json"),
     };
     let list = |s: String| s.split(',').map(|x| x.trim().to_string()).collect();
@@ -74,6 +77,7 @@ fn parse_args() -> Args {
             "--threads" => a.threads = value().parse().expect("--threads N"),
             "--seed" => a.seed = value().parse().expect("--seed S"),
             "--no-single" => a.single = false,
+            "--keep-floor" => a.keep_floor = true,
             "--json" => a.json = value().into(),
             other => panic!("unknown argument {other}"),
         }
@@ -82,14 +86,19 @@ fn parse_args() -> Args {
 }
 
 /// Per frame: the single-frame fit's error and its model-only stage's error (mm).
-fn single_frames(model: &BodyModel, truth: &Synthetic) -> Vec<(f64, f64)> {
+/// The fit drops the floor itself unless `keep_floor` (the points stay aligned with the labels).
+fn single_frames(model: &BodyModel, truth: &Synthetic, keep_floor: bool) -> Vec<(f64, f64)> {
     let input = prepare_input(
         truth.sequence(),
         bodyfuse::io::convention::Choice::Auto,
         bodyfuse::io::convention::Choice::Auto,
+        None,
     )
     .expect("synthetic input");
-    let options = SingleFrameOptions::default();
+    let mut options = SingleFrameOptions::default();
+    if keep_floor {
+        options.floor_detection = None;
+    }
     for_each_frame(input.frames.len(), &mut NoPipelineProgress, |k, _| {
         let f = &truth.frames[k];
         let labels = fit_labels(&f.labels);
@@ -144,8 +153,12 @@ fn run_pipeline(
     model: &BodyModel,
     truth: &Synthetic,
     all_cloth: bool,
+    keep_floor: bool,
 ) -> (SequenceResult, common::Scores, f64) {
-    let options = PipelineOptions::default();
+    let mut options = PipelineOptions::default();
+    if keep_floor {
+        options.floor = None;
+    }
     let mut seg = default_segmenter(all_cloth);
     let result = fit_sequence_with(
         model,
@@ -184,7 +197,7 @@ fn main() {
             let truth = synthetic(model, outfit, motion, args.frames, args.points, args.seed);
             let synth_s = t.elapsed().as_secs_f64();
             eprintln!("{outfit}/{motion}: synthesised in {synth_s:.1} s");
-            let (gt_result, gt, gt_canonical) = run_pipeline(model, &truth, false);
+            let (gt_result, gt, gt_canonical) = run_pipeline(model, &truth, false, args.keep_floor);
             eprintln!(
                 "  colour ({}): fusion {:.2} mm (canonical {:.2}), detailed {:.2} mm ({:.0} s)",
                 gt_result.segmentation_mode,
@@ -193,14 +206,14 @@ fn main() {
                 gt.detailed_mm,
                 gt_result.timings.total
             );
-            let (cloth_result, cloth, cloth_canonical) = run_pipeline(model, &truth, true);
+            let (cloth_result, cloth, cloth_canonical) = run_pipeline(model, &truth, true, args.keep_floor);
             eprintln!(
                 "  all cloth: fusion {:.2} mm (canonical {:.2}), detailed {:.2} mm ({:.0} s)",
                 cloth.fusion_mm, cloth_canonical, cloth.detailed_mm, cloth_result.timings.total
             );
             let (single, model_only) = if args.single {
                 let t = Instant::now();
-                let s = single_frames(model, &truth);
+                let s = single_frames(model, &truth, args.keep_floor);
                 let r = (mean(s.iter().map(|x| x.0)), mean(s.iter().map(|x| x.1)));
                 eprintln!(
                     "  single-frame {:.2} mm, model-only {:.2} mm ({:.0} s)",
@@ -239,6 +252,7 @@ fn main() {
     let report = json!({
         "benchmark": "bodyfuse accuracy (synthetic sequences, paper section 6.2 metric)",
         "frames": args.frames, "points": args.points, "threads": args.threads, "seed": args.seed,
+        "keep_floor": args.keep_floor,
         "rows": rows, "table": table,
         "wall_s": started.elapsed().as_secs_f64(),
         "peak_memory_mb": peak_memory_mb(),

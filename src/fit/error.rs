@@ -26,6 +26,9 @@ pub enum FitError {
     /// The automatic initialisation found no body that explains the scan.
     #[error("automatic initialisation failed: {0}")]
     InitialisationFailed(String),
+    /// The finished fit's body does not explain the scan (far from it, or outside it).
+    #[error("the fitted body does not explain the scan: {0}")]
+    PoorFit(String),
     /// The normal equations could not be factored even with strong damping.
     #[error("the linear solve failed: {0}")]
     LinearSolve(String),

@@ -9,13 +9,13 @@
 //! vertex to its nearest scan point), with wide robust scales; the pose prior keeps the pose
 //! plausible. A result that does not explain the scan is an error naming the reason.
 
+use super::agreement::{AgreementLimits, ScanAgreement};
 use super::error::FitError;
 use super::objective::{DataNormalisation, Objective, RobustScales, Weights};
 use super::progress::{FitEvent, FitStage, Progress};
 use super::scan::{FitScan, PointLabel};
 use super::solver::{minimize, Problem, SolverOptions, StageReport, Workspace};
 use super::variables::{FitState, FreeVariables};
-use crate::geometry::VertexIndex;
 use crate::io::convention::PLAUSIBLE_HEIGHT_M;
 use crate::model::shape::shaped_vertices;
 use crate::model::BodyModel;
@@ -44,13 +44,8 @@ pub struct InitOptions {
     pub scales: RobustScales,
     /// Fewest usable scan points.
     pub min_points: usize,
-    /// Largest accepted median scan-to-body distance after the coarse fit (metres).
-    pub max_median_distance: f64,
-    /// Smallest accepted fraction of scan points within `coverage_distance` of the body, and of
-    /// body vertices within it of the scan.
-    pub min_coverage: f64,
-    /// The distance of the coverage tests (metres).
-    pub coverage_distance: f64,
+    /// What the coarse fit's body must meet to be accepted.
+    pub acceptance: AgreementLimits,
     /// Weight (through g, Eq. 3) of labelled cloth points in the initialisation's all-skin
     /// fits, in [0, 1]: wide cloth such as a skirt otherwise drags the legs apart or into a
     /// squat. Scans without skin points (all cloth) weigh every point fully.
@@ -83,9 +78,7 @@ impl Default for InitOptions {
                 model_to_scan: 0.05,
             },
             min_points: 300,
-            max_median_distance: 0.03,
-            min_coverage: 0.5,
-            coverage_distance: 0.05,
+            acceptance: AgreementLimits::default(),
             cloth_weight: 0.1,
         }
     }
@@ -102,12 +95,8 @@ pub struct InitReport {
     pub hypotheses: Vec<(f64, f64)>,
     /// The chosen yaw.
     pub yaw: f64,
-    /// Median scan-to-body distance after the coarse fit (metres).
-    pub median_distance: f64,
-    /// Fraction of scan points near the body after the coarse fit.
-    pub scan_coverage: f64,
-    /// Fraction of body vertices near the scan after the coarse fit.
-    pub body_coverage: f64,
+    /// How well the coarse fit's body explains the scan (on the coarse subsample).
+    pub agreement: Option<ScanAgreement>,
     /// The stages run (hypotheses, then the coarse fit).
     pub stages: Vec<StageReport>,
 }
@@ -268,9 +257,7 @@ pub fn initialise(
         height,
         hypotheses: Vec::new(),
         yaw: 0.0,
-        median_distance: f64::NAN,
-        scan_coverage: 0.0,
-        body_coverage: 0.0,
+        agreement: None,
         stages: Vec::new(),
     };
     let mut best: Option<(f64, FitState)> = None;
@@ -365,44 +352,15 @@ pub fn initialise(
         .push(minimize(&problem, &mut state, &solver, ws, progress)?);
 
     // Does the body explain the scan, and does the scan cover the body?
-    let mut d: Vec<f64> = ws
-        .data
-        .closest_points()
-        .iter()
-        .map(|c| c.map_or(f64::INFINITY, |c| c.distance()))
-        .collect();
-    let near = options.coverage_distance;
-    report.scan_coverage = d.iter().filter(|&&x| x < near).count() as f64 / d.len() as f64;
-    report.median_distance = quantile(&mut d, 0.5);
-    let scan_index = VertexIndex::new(coarse.points())?;
-    let body = &ws.data.posed.vertices;
-    let mut nearest = vec![None; body.len()];
-    scan_index.nearest_vertices(body, &mut nearest);
-    report.body_coverage = nearest
-        .iter()
-        .filter(|n| n.is_some_and(|n| n.distance_squared < near * near))
-        .count() as f64
-        / body.len() as f64;
-    if report.median_distance > options.max_median_distance {
-        return Err(FitError::InitialisationFailed(format!(
-            "the best body leaves the scan {:.1} mm away (median; at most {:.1} mm accepted)",
-            report.median_distance * 1e3,
-            options.max_median_distance * 1e3
-        )));
-    }
-    if report.scan_coverage < options.min_coverage {
-        return Err(FitError::InitialisationFailed(format!(
-            "only {:.0} % of the scan lies within {:.0} mm of the best body",
-            100.0 * report.scan_coverage,
-            near * 1e3
-        )));
-    }
-    if report.body_coverage < options.min_coverage {
-        return Err(FitError::InitialisationFailed(format!(
-            "the best body lies outside the scan: only {:.0} % of it is within {:.0} mm of a scan point",
-            100.0 * report.body_coverage,
-            near * 1e3
-        )));
-    }
+    let agreement = ScanAgreement::measure(
+        &ws.data.posed.vertices,
+        &model.data().triangles,
+        coarse.points(),
+        options.acceptance.near,
+    )?;
+    report.agreement = Some(agreement);
+    agreement
+        .check(&options.acceptance, "the best body")
+        .map_err(FitError::InitialisationFailed)?;
     Ok((state, report))
 }

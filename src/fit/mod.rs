@@ -3,21 +3,24 @@
 //! over the free-form template T_Est, beta, theta and translation, minimised by a dogleg trust
 //! region on sparse Gauss-Newton normal equations, with an automatic initialisation.
 //!
-//! One file per job: the penalties ([`robust`]), the scan ([`scan`]), the skin weight g
+//! One file per job: whether a body explains a scan ([`agreement`]), the penalties ([`robust`]), the scan ([`scan`]), the skin weight g
 //! ([`skin_weight`]), one file per term ([`skin_term`], [`outside_term`], [`fit_term`],
 //! [`coupling_term`], [`prior_term`], [`floor_term`], the initialisation's
 //! [`model_to_scan_term`]; the point terms share [`point_term`]), the data pass
 //! ([`correspondences`]), the posed-vertex system ([`vertex_system`]), the unknowns
 //! ([`variables`]), the normal equations ([`normal_equations`]), the sparse Cholesky
-//! ([`linear_solver`]), the iteration ([`solver`]), the initialisation ([`init`]), the public
+//! ([`linear_solver`]), the iteration ([`solver`]), the floor under the scan ([`floor_plane`]),
+//! the initialisation ([`init`]), the public
 //! entry ([`single_frame`]) and [`progress`].
 //! `docs/fitting.md` gives the normalisation, the scales and the measured figures.
 
+pub mod agreement;
 pub mod correspondences;
 pub mod coupling_term;
 pub mod energy;
 pub mod error;
 pub mod fit_term;
+pub mod floor_plane;
 pub mod floor_term;
 pub mod init;
 pub mod linear_solver;
@@ -38,8 +41,10 @@ pub mod synthetic_scan;
 pub mod variables;
 pub mod vertex_system;
 
+pub use agreement::{AgreementLimits, ScanAgreement};
 pub use energy::Energies;
 pub use error::FitError;
+pub use floor_plane::{detect_floor, FloorOptions, FloorPlane};
 pub use init::{initialise, InitOptions, InitReport};
 pub use objective::{CouplingTarget, DataNormalisation, Objective, RobustScales, Weights};
 pub use progress::{FitEvent, FitStage, IterationReport, IterationTimings, NoProgress, Progress};

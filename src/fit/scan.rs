@@ -3,6 +3,7 @@
 //! so that consecutive closest-point queries are spatially coherent.
 
 use super::error::FitError;
+use super::floor_plane::{detect_floor, FloorOptions, FloorPlane};
 use crate::geometry::morton_order;
 use glam::DVec3;
 
@@ -134,12 +135,32 @@ impl FitScan {
             return self.clone();
         }
         let picks: Vec<usize> = (0..count).map(|k| k * n / count).collect();
+        self.select(&picks)
+    }
+
+    /// The points at `picks` (in that order), with their labels, weights and sources.
+    fn select(&self, picks: &[usize]) -> FitScan {
         FitScan {
             points: picks.iter().map(|&i| self.points[i]).collect(),
             labels: picks.iter().map(|&i| self.labels[i]).collect(),
             skin_weights: picks.iter().map(|&i| self.skin_weights[i]).collect(),
             source: picks.iter().map(|&i| self.source[i]).collect(),
         }
+    }
+
+    /// The scan without the points on a floor detected under it ([`detect_floor`]), and that
+    /// floor; the scan itself when none is seen. Labels, weights and source indices follow.
+    pub fn without_floor(&self, options: &FloorOptions) -> (FitScan, Option<FloorPlane>) {
+        let Some(floor) = detect_floor(&self.points, options) else {
+            return (self.clone(), None);
+        };
+        let keep: Vec<usize> = (0..self.points.len())
+            .filter(|&i| !floor.is_floor(self.points[i]))
+            .collect();
+        if keep.is_empty() {
+            return (self.clone(), None);
+        }
+        (self.select(&keep), Some(floor))
     }
 
     /// The same points moved by `f` (e.g. a change of frame), re-sorted in Morton order.

@@ -2,14 +2,19 @@
 //! from a given state, e.g. the previous frame), fit the model alone with section 4.1's terms
 //! (beta, theta, translation; E_fit at its wide scale), compute the skin weights g on that body
 //! (Fig. 3), then minimise the single-frame objective over T_Est and beta at that pose (E_fit at
-//! its narrow scale), first on a subsample, then on every point. A floor plane under the scan's
-//! lowest points keeps the feet from sinking through unseen soles.
+//! its narrow scale), first on a subsample, then on every point. Points on a floor detected under
+//! the scan are dropped first ([`super::floor_plane`]); a floor plane under the scan's lowest
+//! points keeps the feet from sinking through unseen soles. A finished body that does not explain
+//! the scan ([`super::agreement`]) is an error, not a result.
 
+use super::agreement::{AgreementLimits, ScanAgreement};
 use super::energy::Energies;
 use super::error::FitError;
+use super::floor_plane::{FloorOptions, FloorPlane};
 use super::init::{initialise, InitOptions, InitReport};
 use super::objective::{DataNormalisation, Objective, RobustScales, Weights};
-use super::progress::{FitStage, Progress};
+use super::progress::{FitEvent, FitStage, Progress};
+use std::ops::ControlFlow;
 use super::scan::FitScan;
 use super::skin_weight::{set_skin_weights_from_alignment, SkinWeightOptions};
 use super::solver::{minimize, Problem, SolverOptions, StageReport, Workspace};
@@ -48,6 +53,13 @@ pub struct SingleFrameOptions {
     /// The floor term's plane: this far (metres) below the scan's 0.1 % height quantile
     /// ([`floor_below_scan`]); `None`: no floor term.
     pub floor_margin: Option<f64>,
+    /// How [`fit_single_frame`] finds a floor under the scan to drop; `None`: keep every point.
+    pub floor_detection: Option<FloorOptions>,
+    /// What the finished body must meet ([`ScanAgreement`]), measured on about
+    /// `acceptance_points` scan points.
+    pub acceptance: AgreementLimits,
+    /// Scan points of that check.
+    pub acceptance_points: usize,
 }
 
 /// A floor plane `margin` below the scan's 0.1 % height quantile (its lowest points, whether
@@ -82,6 +94,9 @@ impl Default for SingleFrameOptions {
             },
             free_form_pose: false,
             floor_margin: Some(0.01),
+            floor_detection: Some(FloorOptions::default()),
+            acceptance: AgreementLimits::default(),
+            acceptance_points: 20_000,
             normalisation: DataNormalisation::default(),
         }
     }
@@ -100,6 +115,10 @@ pub struct SingleFrameFit {
     pub energies: Energies,
     /// Fraction of cloth points inside the final body (E_outside's support).
     pub inside_fraction: f64,
+    /// How well the body explains the scan.
+    pub agreement: ScanAgreement,
+    /// The floor dropped from the scan (by [`fit_single_frame`]), if one was found.
+    pub floor: Option<FloorPlane>,
     /// What the initialisation found (`None` when started from a given state).
     pub init: Option<InitReport>,
     /// Every stage run, in order.
@@ -113,17 +132,34 @@ pub fn fit_single_frame(
     options: &SingleFrameOptions,
     progress: &mut dyn Progress,
 ) -> Result<SingleFrameFit, FitError> {
+    let (scan, floor) = match &options.floor_detection {
+        Some(o) => scan.without_floor(o),
+        None => (scan.clone(), None),
+    };
+    if let Some(f) = &floor {
+        let note = format!(
+            "floor: {} points on a plane {:.1} degrees from level dropped",
+            f.points,
+            f.normal.y.clamp(-1.0, 1.0).acos().to_degrees()
+        );
+        if progress.event(&FitEvent::Note(&note)) == ControlFlow::Break(()) {
+            return Err(FitError::Cancelled);
+        }
+    }
     let mut ws = Workspace::new();
-    let (state, report) = initialise(model, scan, &options.init, &mut ws, progress)?;
+    let (state, report) = initialise(model, &scan, &options.init, &mut ws, progress)?;
     let stages = report.stages.clone();
-    let mut fit = fit_from_state(model, scan, state, options, &mut ws, progress)?;
+    let mut fit = fit_from_state(model, &scan, state, options, &mut ws, progress)?;
     fit.init = Some(report);
+    fit.floor = floor;
     fit.stages.splice(0..0, stages);
     Ok(fit)
 }
 
 /// Fits one scan starting from `state` (model-only or free-form; e.g. the previous frame's),
-/// reusing `ws` (its symbolic factorisations carry over between frames).
+/// reusing `ws` (its symbolic factorisations carry over between frames). The scan is used as
+/// given (no floor detection). Fails with [`FitError::PoorFit`] when the finished body does not
+/// explain it.
 pub fn fit_from_state(
     model: &BodyModel,
     scan: &FitScan,
@@ -217,7 +253,18 @@ pub fn fit_from_state(
     } else {
         0.0
     };
+    let agreement = ScanAgreement::measure(
+        &ws.data.posed.vertices,
+        &model.data().triangles,
+        scan.subsample(options.acceptance_points).points(),
+        options.acceptance.near,
+    )?;
+    agreement
+        .check(&options.acceptance, "the fitted body")
+        .map_err(FitError::PoorFit)?;
     Ok(SingleFrameFit {
+        agreement,
+        floor: None,
         posed: ws.data.posed.vertices.clone(),
         state: full,
         model_only: model_state,

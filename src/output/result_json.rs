@@ -53,6 +53,7 @@ fn frame(model: &BodyModel, r: &SequenceResult, f: &FrameResult) -> Value {
         "file": f.name,
         "time_s": f.index as f64 / r.options.fps,
         "points": f.points,
+        "floor_points": f.floor_points,
         "skin_points": f.skin_points,
     });
     let status = match &f.status {

@@ -1,10 +1,12 @@
 //! The input stage: a sequence of named scans (files dropped on the page or named on the command
 //! line) in natural order, the `--frames` selection, bad files set aside by name, and every
 //! frame brought once into the internal frame (metres, +Y up) with the sequence's convention
-//! (detected from the whole sequence's extent, or forced).
+//! (detected from the whole sequence's extent, or forced), its floor points dropped
+//! ([`crate::fit::floor_plane`]).
 
 use super::error::PipelineError;
 use super::frames::FrameSelection;
+use crate::fit::{detect_floor, FloorOptions, FloorPlane};
 use crate::io::convention::{Choice, Convention, Units, UpAxis};
 use crate::io::scan::{parse_scan, sequence_convention, Scan, ScanError};
 use crate::io::sequence::{frame_stem, sort_frames};
@@ -94,6 +96,8 @@ pub struct InputFrame {
     pub points: Vec<DVec3>,
     /// sRGB(A) colours, one per point, when the file has them.
     pub colours: Option<Vec<[u8; 4]>>,
+    /// The floor found under the scan, whose points (`FloorPlane::points`) were dropped.
+    pub floor: Option<FloorPlane>,
 }
 
 /// The input stage's result.
@@ -123,11 +127,13 @@ pub fn to_file(convention: &Convention, p: DVec3) -> Vec3 {
     }
 }
 
-/// Decides the convention once for the whole sequence and converts every frame.
+/// Decides the convention once for the whole sequence, converts every frame and drops the points
+/// on each frame's floor (when `floor` is given and one is found).
 pub fn prepare_input(
     sequence: ScanSequence,
     units: Choice<Units>,
     up: Choice<UpAxis>,
+    floor: Option<&FloorOptions>,
 ) -> Result<PreparedInput, PipelineError> {
     let mut warnings = Vec::new();
     if sequence.files.is_empty() {
@@ -172,16 +178,27 @@ pub fn prepare_input(
             s
         };
         let mesh = scan.ply.mesh;
+        let mut points: Vec<DVec3> = mesh
+            .positions
+            .iter()
+            .map(|&p| to_internal(&convention, p))
+            .collect();
+        let mut colours = mesh.colors;
+        let plane = floor.and_then(|o| detect_floor(&points, o));
+        if let Some(plane) = &plane {
+            let keep: Vec<bool> = points.iter().map(|p| !plane.is_floor(*p)).collect();
+            retain_marked(&mut points, &keep);
+            if let Some(c) = colours.as_mut() {
+                retain_marked(c, &keep);
+            }
+        }
         frames.push(InputFrame {
             index,
             name: scan.name,
             stem,
-            points: mesh
-                .positions
-                .iter()
-                .map(|&p| to_internal(&convention, p))
-                .collect(),
-            colours: mesh.colors,
+            points,
+            colours,
+            floor: plane,
         });
     }
     Ok(PreparedInput {
@@ -190,6 +207,12 @@ pub fn prepare_input(
         rejected: sequence.rejected,
         warnings,
     })
+}
+
+/// Keeps the items of `items` whose `keep` entry is true, in order.
+fn retain_marked<T>(items: &mut Vec<T>, keep: &[bool]) {
+    let mut marks = keep.iter();
+    items.retain(|_| *marks.next().unwrap_or(&true));
 }
 
 #[cfg(test)]
@@ -231,7 +254,7 @@ mod tests {
         assert_eq!(idx, [0, 1]);
         assert_eq!(seq.rejected[0].index, 2);
         assert_eq!(seq.rejected[0].error.name, "b10.ply");
-        let input = prepare_input(seq, Choice::Auto, Choice::Auto).unwrap();
+        let input = prepare_input(seq, Choice::Auto, Choice::Auto, None).unwrap();
         assert_eq!(input.convention.units, Units::Mm);
         assert_eq!(input.frames[1].stem, "b2");
         assert!((input.frames[0].points[1].y - 1.75).abs() < 1e-6);
@@ -243,7 +266,7 @@ mod tests {
             vec![("x.ply".to_string(), b"nope".to_vec())],
             FrameSelection::ALL,
         );
-        let e = prepare_input(seq, Choice::Auto, Choice::Auto).unwrap_err();
+        let e = prepare_input(seq, Choice::Auto, Choice::Auto, None).unwrap_err();
         assert!(e.to_string().contains("x.ply"), "{e}");
     }
 }

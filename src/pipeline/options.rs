@@ -2,7 +2,7 @@
 //! (section 4.1; the paper's BUFF values by default, section 6.2) and each stage's solver budget.
 
 use super::fusion_scan::FusionScanOptions;
-use crate::fit::{RobustScales, SkinWeightOptions, SolverOptions, Weights};
+use crate::fit::{FloorOptions, RobustScales, SkinWeightOptions, SolverOptions, Weights};
 use crate::io::convention::{Choice, Units, UpAxis};
 
 /// Everything [`super::fit_sequence`] needs besides the model and the scans.
@@ -14,6 +14,9 @@ pub struct PipelineOptions {
     pub up: Choice<UpAxis>,
     /// Treat every point as cloth whatever the colours say (the paper's all-cloth mode, 6.2).
     pub all_cloth: bool,
+    /// How each frame's floor is found and dropped before anything else (`None`: every point
+    /// is kept; floor points then count as cloth and pull the feet out along the floor).
+    pub floor: Option<FloorOptions>,
     /// Section 4.1's lambdas, used by every stage (the alignment has no cloth term, so only
     /// skin, coupling and prior matter there).
     pub weights: Weights,
@@ -45,6 +48,7 @@ impl Default for PipelineOptions {
             units: Choice::Auto,
             up: Choice::Auto,
             all_cloth: false,
+            floor: Some(FloorOptions::default()),
             weights: Weights::default(),
             anchor: 0.1,
             scales: RobustScales::default(),

@@ -33,8 +33,10 @@ pub struct FrameResult {
     pub name: String,
     /// The stem naming its outputs.
     pub stem: String,
-    /// Scan points.
+    /// Scan points fitted (the file's, less the floor's).
     pub points: usize,
+    /// Points dropped as the floor.
+    pub floor_points: usize,
     /// Scan points labelled skin.
     pub skin_points: usize,
     /// What became of it.

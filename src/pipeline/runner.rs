@@ -114,7 +114,22 @@ pub fn fit_sequence_with(
                 message: format!("{}: skipped: {}", r.error.name, r.error.reason),
             })?;
         }
-        let input = prepare_input(sequence, options.units, options.up)?;
+        let input = prepare_input(sequence, options.units, options.up, options.floor.as_ref())?;
+        for (k, f) in input.frames.iter().enumerate() {
+            if let Some(plane) = &f.floor {
+                rec.send(PipelineEvent::Note {
+                    stage: PipelineStage::Input,
+                    frame: Some(k),
+                    text: format!(
+                        "{}: {} floor points dropped ({:.2} m2 of floor, {:.1} degrees from level)",
+                        f.name,
+                        plane.points,
+                        plane.area,
+                        plane.normal.y.clamp(-1.0, 1.0).acos().to_degrees()
+                    ),
+                })?;
+            }
+        }
         for w in &input.warnings {
             rec.send(PipelineEvent::Warning {
                 frame: None,
@@ -358,6 +373,7 @@ pub fn fit_sequence_with(
             name: f.name.clone(),
             stem: f.stem.clone(),
             points: f.points.len(),
+            floor_points: f.floor.map_or(0, |p| p.points),
             skin_points: 0,
             status: FrameStatus::Fitted,
             alignment: None,

@@ -1,0 +1,139 @@
+//! Does a posed body explain a scan? The check behind every "it failed" a fit reports instead of
+//! returning garbage (section 4.1's initialisation, the final single-frame fit, the sequence's
+//! alignments): the median scan-to-body distance, the fraction of scan points near the body and
+//! the fraction of body vertices near the scan (a body half outside the scan is wrong however
+//! well it covers the points).
+
+use super::error::FitError;
+use crate::geometry::{SurfaceIndex, TriMesh, VertexIndex};
+use glam::DVec3;
+
+/// What a body must meet to count as explaining a scan (metres).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AgreementLimits {
+    /// Largest accepted median scan-to-body distance.
+    pub max_median_distance: f64,
+    /// Smallest accepted fraction of scan points within `near` of the body, and of body
+    /// vertices within it of a scan point.
+    pub min_coverage: f64,
+    /// The distance of the coverage tests.
+    pub near: f64,
+}
+
+impl Default for AgreementLimits {
+    fn default() -> Self {
+        Self {
+            max_median_distance: 0.03,
+            min_coverage: 0.5,
+            near: 0.05,
+        }
+    }
+}
+
+/// How well a posed body explains a scan.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScanAgreement {
+    /// Median distance of the scan points to the body surface (metres).
+    pub median_distance: f64,
+    /// Fraction of scan points within the limits' `near` of the body.
+    pub scan_coverage: f64,
+    /// Fraction of body vertices within `near` of a scan point.
+    pub body_coverage: f64,
+}
+
+impl ScanAgreement {
+    /// Measures the body `vertices` (with `triangles`) against `points` (callers pass an even
+    /// subsample of a large scan), counting coverage within `near` metres.
+    pub fn measure(
+        vertices: &[DVec3],
+        triangles: &[[u32; 3]],
+        points: &[DVec3],
+        near: f64,
+    ) -> Result<Self, FitError> {
+        if points.is_empty() {
+            return Err(FitError::EmptyScan);
+        }
+        let index = SurfaceIndex::new(TriMesh::new(vertices.to_vec(), triangles.to_vec())?)?;
+        let mut closest = vec![None; points.len()];
+        index.closest_points(points, &mut closest);
+        let mut d: Vec<f64> = closest
+            .iter()
+            .map(|c| c.map_or(f64::INFINITY, |c| c.distance()))
+            .collect();
+        let scan_coverage = d.iter().filter(|&&x| x < near).count() as f64 / d.len() as f64;
+        let mid = d.len() / 2;
+        let median_distance = *d.select_nth_unstable_by(mid, f64::total_cmp).1;
+        let scan_index = VertexIndex::new(points)?;
+        let mut nearest = vec![None; vertices.len()];
+        scan_index.nearest_vertices(vertices, &mut nearest);
+        let body_coverage = nearest
+            .iter()
+            .filter(|n| n.is_some_and(|n| n.distance_squared < near * near))
+            .count() as f64
+            / vertices.len().max(1) as f64;
+        Ok(Self {
+            median_distance,
+            scan_coverage,
+            body_coverage,
+        })
+    }
+
+    /// `Ok` when the limits are met, else the reason in words (`what` names the body).
+    pub fn check(&self, limits: &AgreementLimits, what: &str) -> Result<(), String> {
+        let near_mm = limits.near * 1e3;
+        if !(self.median_distance <= limits.max_median_distance) {
+            return Err(format!(
+                "{what} leaves the scan {:.1} mm away (median; at most {:.1} mm accepted)",
+                self.median_distance * 1e3,
+                limits.max_median_distance * 1e3
+            ));
+        }
+        if self.scan_coverage < limits.min_coverage {
+            return Err(format!(
+                "only {:.0} % of the scan lies within {near_mm:.0} mm of {what}",
+                100.0 * self.scan_coverage
+            ));
+        }
+        if self.body_coverage < limits.min_coverage {
+            return Err(format!(
+                "{what} lies outside the scan: only {:.0} % of it is within {near_mm:.0} mm of a scan point",
+                100.0 * self.body_coverage
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::shapes::icosphere;
+
+    #[test]
+    fn a_body_on_its_scan_agrees_and_a_moved_one_does_not() {
+        let sphere = icosphere(3, 0.3);
+        let (v, t) = (sphere.positions(), sphere.triangles());
+        let scan: Vec<DVec3> = v.iter().map(|p| *p * 1.01).collect();
+        let a = ScanAgreement::measure(v, t, &scan, 0.05).unwrap();
+        assert!(a.median_distance < 0.004, "{a:?}");
+        assert_eq!((a.scan_coverage, a.body_coverage), (1.0, 1.0));
+        assert!(a.check(&AgreementLimits::default(), "the body").is_ok());
+
+        let far: Vec<DVec3> = scan.iter().map(|p| *p + DVec3::X * 0.2).collect();
+        let b = ScanAgreement::measure(v, t, &far, 0.05).unwrap();
+        let why = b.check(&AgreementLimits::default(), "the body").unwrap_err();
+        assert!(why.contains("median"), "{why}");
+
+        // The scan covers only one half of the body: every point is near, half the body is not.
+        let half: Vec<DVec3> = scan.iter().copied().filter(|p| p.x > 0.0).collect();
+        let c = ScanAgreement::measure(v, t, &half, 0.05).unwrap();
+        assert_eq!(c.scan_coverage, 1.0);
+        let limits = AgreementLimits {
+            min_coverage: 0.6,
+            ..AgreementLimits::default()
+        };
+        let why = c.check(&limits, "the body").unwrap_err();
+        assert!(why.contains("outside the scan"), "{why}");
+        assert!(ScanAgreement::measure(v, t, &[], 0.05).is_err());
+    }
+}
