@@ -90,6 +90,15 @@ fn clothed_body_stays_inside_the_cloth_and_beats_a_naive_fit() {
             &mut NoProgress,
         )
         .unwrap();
+        // The scan's floor is found and only its points (and the lowest centimetre of the
+        // feet) dropped.
+        let floor = fit.floor.expect("the synthetic floor is found");
+        let floor_points = truth.scan.labels.iter().filter(|&&l| l == 2).count();
+        assert!(
+            floor.points >= floor_points * 9 / 10 && floor.points < floor_points + 400,
+            "{outfit}: {} dropped, {floor_points} on the floor",
+            floor.points
+        );
         let full = surface_rms_mm(model, &fit.posed, &truth.body);
         let model_only = surface_rms_mm(model, &posed(model, &fit.model_only), &truth.body);
         // Naive baseline: the model fitted to every point as if it were skin.
@@ -181,6 +190,29 @@ fn bad_scans_fail_with_a_reason() {
     )
     .unwrap_err();
     assert!(matches!(err, FitError::InitialisationFailed(_)), "{err}");
+    // A start far beside the scan: the robust terms cannot pull the body back, and the
+    // finished fit says so instead of returning it.
+    let good = FitScan::all_skin(&sample_surface(
+        &truth.body,
+        &model.data().triangles,
+        3000,
+        0.001,
+        4,
+    ))
+    .unwrap();
+    let mut beside = FitState::rest(model);
+    beside.pose.translation = DVec3::new(1.5, 0.0, 0.0);
+    let err = fit_from_state(
+        model,
+        &good,
+        beside,
+        &options,
+        &mut Workspace::new(),
+        &mut NoProgress,
+    )
+    .unwrap_err();
+    assert!(matches!(err, FitError::PoorFit(_)), "{err}");
+    assert!(err.to_string().contains("mm away"), "{err}");
     // Cancel from the progress callback.
     let scan = FitScan::all_skin(&sample_surface(
         &truth.body,

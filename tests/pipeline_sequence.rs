@@ -40,6 +40,17 @@ fn colour_segmentation_gives_accurate_detailed_bodies() {
     assert_eq!(r.segmentation_mode, "colour");
     assert!(r.skin_fraction > 0.05, "skin {:.3}", r.skin_fraction);
     assert!(r.frames.iter().all(|f| f.status == FrameStatus::Fitted));
+    // Each frame's floor is found and its points dropped before fitting.
+    for (f, t) in r.frames.iter().zip(&truth().frames) {
+        let on_floor = t.labels.iter().filter(|&&l| l == 2).count();
+        assert!(
+            f.floor_points >= on_floor * 9 / 10 && f.floor_points < on_floor + 100,
+            "{}: {} dropped, {on_floor} on the floor",
+            f.name,
+            f.floor_points
+        );
+        assert_eq!(f.points + f.floor_points, t.labels.len());
+    }
     let s = score(model, r, truth());
     let fusion = fusion_posed_mm(model, r, truth());
     let baseline = model_only_mm(model, r, truth());

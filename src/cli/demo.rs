@@ -83,6 +83,7 @@ pub fn run(args: &DemoArgs) -> Result<(), String> {
         output: fitted.clone(),
         model: None,
         all_cloth: args.all_cloth,
+        keep_floor: false,
         units: Choice::Auto,
         up: Choice::Auto,
         frames: FrameSelection::ALL,

@@ -37,6 +37,10 @@ pub struct FitArgs {
     /// Treat every point as cloth (no skin term), whatever the colours.
     #[arg(long)]
     pub all_cloth: bool,
+    /// Keep the points of the floor under each scan (by default a floor plane is found and its
+    /// points dropped; kept, they count as cloth).
+    #[arg(long)]
+    pub keep_floor: bool,
     /// Length unit of the files: auto, mm, cm, dm or m.
     #[arg(long, default_value = "auto")]
     pub units: Choice<Units>,
@@ -245,6 +249,9 @@ pub fn options(args: &FitArgs) -> Result<PipelineOptions, String> {
         all_cloth: args.all_cloth,
         ..PipelineOptions::default()
     };
+    if args.keep_floor {
+        o.floor = None;
+    }
     if let Some(spec) = &args.weights {
         parse_weight_overrides(spec, &mut o.weights)?;
     }

@@ -1,4 +1,4 @@
-//! The fit options the worker passes as JSON: `allCloth`, `units`, `up`, `frames`, `effort`
+//! The fit options the worker passes as JSON: `allCloth`, `keepFloor`, `units`, `up`, `frames`, `effort`
 //! and `weights`, turned into the core's [`PipelineOptions`] and [`FrameSelection`].
 
 use crate::io::convention::Choice;
@@ -11,6 +11,8 @@ use serde::Deserialize;
 struct FitOptionsJson {
     /// Every point is cloth (the paper's all-cloth mode).
     all_cloth: bool,
+    /// Keep each scan's floor points (dropped by default).
+    keep_floor: bool,
     /// `auto` (default), `mm`, `cm`, `dm` or `m`.
     units: Option<String>,
     /// `auto` (default), `y` or `z`.
@@ -48,6 +50,9 @@ pub fn parse_fit_options(json: &str) -> Result<FitSettings, String> {
             .map_err(|e| format!("fit options: up: {e}"))?,
         ..PipelineOptions::default()
     };
+    if o.keep_floor {
+        options.floor = None;
+    }
     match o.effort.as_deref().unwrap_or("full") {
         "full" => {}
         "preview" => Budget::PREVIEW.apply(&mut options),
@@ -70,3 +75,4 @@ pub fn parse_fit_options(json: &str) -> Result<FitSettings, String> {
         .map_err(|e| format!("fit options: {e}"))?;
     Ok(FitSettings { options, selection })
 }
+
