@@ -8,10 +8,12 @@
 //! plus seconds per stage and peak memory.
 //!
 //! `cargo bench --bench accuracy -- [--quick] [--outfits a,b] [--motions a,b] [--frames N]
-//! [--points P] [--threads N] [--seed S] [--no-single] [--keep-floor] [--json PATH]`
+//! [--points P] [--threads N] [--seed S] [--no-single] [--keep-floor]
+//! [--restart never|poor|always] [--json PATH]`
 //! Defaults: every outfit and motion, 30 frames of 150,000 points, one thread. `--quick`:
 //! soccer and shortlong, hips, 8 frames of 30,000 points. `--keep-floor`: fit the scans' floor
-//! points (as cloth) instead of dropping them. The table goes to stdout, the JSON to
+//! points (as cloth) instead of dropping them. `--restart`: when a frame's alignment also starts
+//! from the automatic initialisation (`AlignmentOptions::restart`; default `poor`). The table goes to stdout, the JSON to
 //! `$CARGO_TARGET_DIR/accuracy.json` (or `target/`).
 
 #[path = "../tests/pipeline_common/mod.rs"]
@@ -23,7 +25,7 @@ use bodyfuse::model::{BodyModel, PosedBody};
 use bodyfuse::pipeline::parallel::for_each_frame;
 use bodyfuse::pipeline::segmentation::default_segmenter;
 use bodyfuse::pipeline::{
-    fit_sequence_with, prepare_input, NoPipelineProgress, PipelineOptions, SequenceResult,
+    fit_sequence_with, prepare_input, NoPipelineProgress, PipelineOptions, Restart, SequenceResult,
     StageTimings,
 };
 use bodyfuse::synth::fit_labels;
@@ -42,6 +44,7 @@ struct Args {
     seed: u64,
     single: bool,
     keep_floor: bool,
+    restart: Option<String>,
     json: std::path::PathBuf,
 }
 
@@ -56,6 +59,7 @@ fn parse_args() -> Args {
         seed: 0,
         single: true,
         keep_floor: false,
+        restart: None,
         json: std::path::Path::new(&target).join("accuracy.json"),
     };
     let list = |s: String| s.split(',').map(|x| x.trim().to_string()).collect();
@@ -78,6 +82,7 @@ fn parse_args() -> Args {
             "--seed" => a.seed = value().parse().expect("--seed S"),
             "--no-single" => a.single = false,
             "--keep-floor" => a.keep_floor = true,
+            "--restart" => a.restart = Some(value()),
             "--json" => a.json = value().into(),
             other => panic!("unknown argument {other}"),
         }
@@ -153,11 +158,17 @@ fn run_pipeline(
     model: &BodyModel,
     truth: &Synthetic,
     all_cloth: bool,
-    keep_floor: bool,
+    args: &Args,
 ) -> (SequenceResult, common::Scores, f64) {
     let mut options = PipelineOptions::default();
-    if keep_floor {
+    if args.keep_floor {
         options.floor = None;
+    }
+    match args.restart.as_deref() {
+        None | Some("poor") => {}
+        Some("never") => options.alignment.restart = Restart::Never,
+        Some("always") => options.alignment.restart = Restart::Always,
+        Some(other) => panic!("--restart never|poor|always, not {other}"),
     }
     let mut seg = default_segmenter(all_cloth);
     let result = fit_sequence_with(
@@ -197,7 +208,7 @@ fn main() {
             let truth = synthetic(model, outfit, motion, args.frames, args.points, args.seed);
             let synth_s = t.elapsed().as_secs_f64();
             eprintln!("{outfit}/{motion}: synthesised in {synth_s:.1} s");
-            let (gt_result, gt, gt_canonical) = run_pipeline(model, &truth, false, args.keep_floor);
+            let (gt_result, gt, gt_canonical) = run_pipeline(model, &truth, false, &args);
             eprintln!(
                 "  colour ({}): fusion {:.2} mm (canonical {:.2}), detailed {:.2} mm ({:.0} s)",
                 gt_result.segmentation_mode,
@@ -206,7 +217,7 @@ fn main() {
                 gt.detailed_mm,
                 gt_result.timings.total
             );
-            let (cloth_result, cloth, cloth_canonical) = run_pipeline(model, &truth, true, args.keep_floor);
+            let (cloth_result, cloth, cloth_canonical) = run_pipeline(model, &truth, true, &args);
             eprintln!(
                 "  all cloth: fusion {:.2} mm (canonical {:.2}), detailed {:.2} mm ({:.0} s)",
                 cloth.fusion_mm, cloth_canonical, cloth.detailed_mm, cloth_result.timings.total
@@ -252,7 +263,7 @@ fn main() {
     let report = json!({
         "benchmark": "bodyfuse accuracy (synthetic sequences, paper section 6.2 metric)",
         "frames": args.frames, "points": args.points, "threads": args.threads, "seed": args.seed,
-        "keep_floor": args.keep_floor,
+        "keep_floor": args.keep_floor, "restart": args.restart,
         "rows": rows, "table": table,
         "wall_s": started.elapsed().as_secs_f64(),
         "peak_memory_mb": peak_memory_mb(),

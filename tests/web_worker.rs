@@ -107,7 +107,10 @@ mod pipeline {
         );
         let kept = parse_fit_options(r#"{"effort":"preview","keepFloor":true}"#).unwrap();
         assert_eq!(kept.options.floor, None, "keepFloor keeps every point");
-        assert!(settings.options.floor.is_some(), "the floor is dropped by default");
+        assert!(
+            settings.options.floor.is_some(),
+            "the floor is dropped by default"
+        );
         let files = js_files(&tiny_fit::files());
         let flag = Int32Array::new_with_length(1);
         let (callback, seen) = recorder(&flag, None);

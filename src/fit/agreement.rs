@@ -121,7 +121,9 @@ mod tests {
 
         let far: Vec<DVec3> = scan.iter().map(|p| *p + DVec3::X * 0.2).collect();
         let b = ScanAgreement::measure(v, t, &far, 0.05).unwrap();
-        let why = b.check(&AgreementLimits::default(), "the body").unwrap_err();
+        let why = b
+            .check(&AgreementLimits::default(), "the body")
+            .unwrap_err();
         assert!(why.contains("median"), "{why}");
 
         // The scan covers only one half of the body: every point is near, half the body is not.

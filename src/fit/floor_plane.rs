@@ -205,9 +205,17 @@ mod tests {
             let y = rng.uniform(0.0, 1.7);
             let side = rng.unit();
             let p = if side < 0.5 {
-                DVec3::new(rng.uniform(-0.2, 0.2), y, if side < 0.25 { -0.15 } else { 0.15 })
+                DVec3::new(
+                    rng.uniform(-0.2, 0.2),
+                    y,
+                    if side < 0.25 { -0.15 } else { 0.15 },
+                )
             } else {
-                DVec3::new(if side < 0.75 { -0.2 } else { 0.2 }, y, rng.uniform(-0.15, 0.15))
+                DVec3::new(
+                    if side < 0.75 { -0.2 } else { 0.2 },
+                    y,
+                    rng.uniform(-0.15, 0.15),
+                )
             };
             pts.push(p + DVec3::Y * floor + rng.vec3(0.002));
         }
@@ -248,14 +256,23 @@ mod tests {
 
     #[test]
     fn no_floor_without_one_or_when_it_is_too_small() {
-        assert_eq!(detect_floor(&scene(0.0, None, 0.0), &FloorOptions::default()), None);
+        assert_eq!(
+            detect_floor(&scene(0.0, None, 0.0), &FloorOptions::default()),
+            None
+        );
         // A ring 5 cm wide around the feet: less ground than the area limit.
         assert_eq!(
             detect_floor(&scene(0.0, Some(0.26), 0.0), &FloorOptions::default()),
             None
         );
-        assert_eq!(detect_floor(&[DVec3::ZERO; 2], &FloorOptions::default()), None);
-        assert_eq!(detect_floor(&[DVec3::NAN; 10], &FloorOptions::default()), None);
+        assert_eq!(
+            detect_floor(&[DVec3::ZERO; 2], &FloorOptions::default()),
+            None
+        );
+        assert_eq!(
+            detect_floor(&[DVec3::NAN; 10], &FloorOptions::default()),
+            None
+        );
     }
 
     #[test]

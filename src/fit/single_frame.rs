@@ -14,13 +14,13 @@ use super::floor_plane::{FloorOptions, FloorPlane};
 use super::init::{initialise, InitOptions, InitReport};
 use super::objective::{DataNormalisation, Objective, RobustScales, Weights};
 use super::progress::{FitEvent, FitStage, Progress};
-use std::ops::ControlFlow;
 use super::scan::FitScan;
 use super::skin_weight::{set_skin_weights_from_alignment, SkinWeightOptions};
 use super::solver::{minimize, Problem, SolverOptions, StageReport, Workspace};
 use super::variables::{FitState, FreeVariables};
 use crate::geometry::TriMesh;
 use crate::model::{BodyModel, PosedBody};
+use std::ops::ControlFlow;
 
 /// Settings of [`fit_single_frame`]; the defaults are the paper's BUFF weights.
 #[derive(Clone, Copy, Debug, PartialEq)]

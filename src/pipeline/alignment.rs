@@ -13,12 +13,12 @@
 
 use super::error::PipelineError;
 use super::input::InputFrame;
-use super::options::PipelineOptions;
+use super::options::{PipelineOptions, Restart};
 use super::progress::{EventSink, FitRelay, PipelineEvent, PipelineStage};
 use crate::fit::progress::Stopwatch;
 use crate::fit::{
     initialise, minimize, Energies, FitError, FitScan, FitStage, FitState, FreeVariables,
-    InitOptions, Objective, Problem, SolverOptions, Workspace,
+    InitOptions, Objective, Problem, ScanAgreement, SolverOptions, Workspace,
 };
 use crate::geometry::{SurfaceIndex, TriMesh};
 use crate::model::shape::shaped_vertices;
@@ -32,6 +32,12 @@ pub enum AlignmentStart {
     Initialised,
     /// From the previous aligned frame.
     Previous,
+    /// From the previous aligned frame, whose model-only fit won over the automatic
+    /// initialisation's ([`Restart`]).
+    PreviousOverRestart,
+    /// From the automatic initialisation's model-only fit, which won over the one from the
+    /// previous frame ([`Restart`]).
+    Restarted,
     /// From the automatic initialisation after the start from the previous frame failed.
     Reinitialised,
 }
@@ -42,6 +48,8 @@ impl AlignmentStart {
         match self {
             AlignmentStart::Initialised => "initialised",
             AlignmentStart::Previous => "previous",
+            AlignmentStart::PreviousOverRestart => "previous (over a restart)",
+            AlignmentStart::Restarted => "restarted",
             AlignmentStart::Reinitialised => "reinitialised",
         }
     }
@@ -130,14 +138,15 @@ fn align_frame(
     if let Some(prev) = previous {
         let o = &options.alignment;
         let started = from_previous(model, &scan, prev, options, ws, relay);
-        let fitted = started.and_then(|(state, its)| {
+        let fitted = started.and_then(|(state, its, start)| {
             let mut fit = alternate(model, &scan, state, o.rounds, options, ws, relay)?;
             fit.iterations += its;
-            Ok(fit)
+            Ok((fit, start))
         });
         match fitted {
-            Ok(fit) => match accept(model, fit, &scan, options) {
+            Ok((fit, start)) => match accept(model, fit, &scan, options) {
                 Ok(mut a) => {
+                    a.start = start;
                     a.seconds = clock.elapsed();
                     return Ok(a);
                 }
@@ -186,9 +195,10 @@ struct Fitted {
 /// Starting the alternation from the previous template and pose directly lets the template
 /// absorb the part of a large pose change that a few pose steps do not take (measured on the
 /// synthetic sequences: root rotations off by 10 degrees or more, joints by 40 mm). With
-/// [`AlignmentOptions::restart_each_frame`](super::AlignmentOptions) the automatic
-/// initialisation's model-only fit competes with it and the lower energy wins: a local fit from
-/// the previous pose misses limbs that moved far between sparse frames.
+/// [`AlignmentOptions::restart`](super::AlignmentOptions), when that fit does not explain
+/// the scan well, the automatic initialisation's model-only fit competes with it and the lower
+/// energy wins: a local fit from the previous pose misses limbs that moved far between sparse
+/// frames.
 fn from_previous(
     model: &BodyModel,
     scan: &FitScan,
@@ -196,7 +206,7 @@ fn from_previous(
     options: &PipelineOptions,
     ws: &mut Workspace,
     relay: &mut FitRelay,
-) -> Result<(FitState, usize), FitError> {
+) -> Result<(FitState, usize, AlignmentStart), FitError> {
     let o = &options.alignment;
     let mut state = FitState {
         template: None,
@@ -208,7 +218,23 @@ fn from_previous(
     let mut iterations = minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?
         .iterations
         .len();
-    if o.restart_each_frame {
+    let restart = match &o.restart {
+        Restart::Never => false,
+        Restart::Always => true,
+        Restart::WhenPoor(limits) => {
+            let posed =
+                PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
+            let agreement = ScanAgreement::measure(
+                &posed,
+                &model.data().triangles,
+                scan.subsample(o.check_points).points(),
+                limits.near,
+            )?;
+            agreement.check(limits, "the body").is_err()
+        }
+    };
+    let mut start = AlignmentStart::Previous;
+    if restart {
         let (mut fresh, init_iterations) = initialised(model, scan, ws, relay)?;
         iterations += init_iterations;
         iterations += minimize(&problem, &mut fresh, &o.model_only_solver, ws, relay)?
@@ -217,6 +243,9 @@ fn from_previous(
         let previous_energy = ws.evaluate(&problem, &state)?.total();
         if ws.evaluate(&problem, &fresh)?.total() < previous_energy {
             state = fresh;
+            start = AlignmentStart::Restarted;
+        } else {
+            start = AlignmentStart::PreviousOverRestart;
         }
     }
     let template = match &previous.template {
@@ -231,7 +260,7 @@ fn from_previous(
         None => shaped_vertices(model, &state.beta),
     };
     state.template = Some(template);
-    Ok((state, iterations))
+    Ok((state, iterations, start))
 }
 
 /// The automatic initialisation, a model-only fit (beta, theta, translation), then

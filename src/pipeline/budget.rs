@@ -2,7 +2,7 @@
 //! capped budget for a quick preview (the browser's "preview" fit and the small cross-target
 //! tests): fewer iterations per solver, fewer alternation rounds, fewer points per subsample.
 
-use super::options::PipelineOptions;
+use super::options::{PipelineOptions, Restart};
 use crate::fit::SolverOptions;
 
 /// Upper bounds on the pipeline's solver work; [`Budget::apply`] lowers the options to them.
@@ -15,7 +15,7 @@ pub struct Budget {
     /// Most points of any subsample (a subsample of 0, "every point" or "none", is kept).
     pub max_points: usize,
     /// Whether frames after the first may also start from the automatic initialisation
-    /// ([`super::AlignmentOptions::restart_each_frame`]); false keeps only the start from the
+    /// ([`super::AlignmentOptions::restart`]); false keeps only the start from the
     /// previous frame (and the re-initialisation when that fails).
     pub restarts: bool,
     /// Most fusion refinement rounds ([`super::FusionOptions::refine_rounds`]).
@@ -53,7 +53,9 @@ impl Budget {
         pts(&mut a.check_points);
         a.rounds = a.rounds.min(rounds);
         a.first_rounds = a.first_rounds.min(rounds + 1);
-        a.restart_each_frame &= self.restarts;
+        if !self.restarts {
+            a.restart = Restart::Never;
+        }
         let p = &mut options.poses;
         it(&mut p.solver);
         pts(&mut p.points);
@@ -101,7 +103,7 @@ mod tests {
         assert_eq!(o.tracking.subsample, 0, "'none' stays none");
         assert_eq!(o.alignment.subsample, b.max_points);
         assert_eq!(o.alignment.rounds, 1);
-        assert!(!o.alignment.restart_each_frame);
+        assert_eq!(o.alignment.restart, Restart::Never);
         assert_eq!(o.fusion.refine_rounds, 0);
         assert!(o.validate().is_ok());
     }

@@ -41,7 +41,7 @@ pub use fusion_scan::{FusionScan, FusionScanOptions};
 pub use fusion_shape::FusionShape;
 pub use input::{prepare_input, InputFrame, RejectedFile, ScanSequence, SequenceFile};
 pub use options::{
-    parse_weight_overrides, AlignmentOptions, FusionOptions, PipelineOptions, PoseOptions,
+    parse_weight_overrides, AlignmentOptions, FusionOptions, PipelineOptions, PoseOptions, Restart,
     TrackingOptions,
 };
 pub use progress::{NoPipelineProgress, PipelineEvent, PipelineProgress, PipelineStage};

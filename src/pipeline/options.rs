@@ -2,7 +2,9 @@
 //! (section 4.1; the paper's BUFF values by default, section 6.2) and each stage's solver budget.
 
 use super::fusion_scan::FusionScanOptions;
-use crate::fit::{FloorOptions, RobustScales, SkinWeightOptions, SolverOptions, Weights};
+use crate::fit::{
+    AgreementLimits, FloorOptions, RobustScales, SkinWeightOptions, SolverOptions, Weights,
+};
 use crate::io::convention::{Choice, Units, UpAxis};
 
 /// Everything [`super::fit_sequence`] needs besides the model and the scans.
@@ -96,6 +98,19 @@ impl PipelineOptions {
     }
 }
 
+/// Whether a frame's alignment also fits the model from the automatic initialisation (the
+/// lower-energy model-only fit, from it or from the previous frame's pose, starts the rounds).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Restart {
+    /// Only from the previous frame (and re-initialised when that alignment fails).
+    Never,
+    /// When the model-only fit from the previous pose does not meet these limits on
+    /// [`AlignmentOptions::check_points`] points (a limb that moved far between frames).
+    WhenPoor(AgreementLimits),
+    /// On every frame.
+    Always,
+}
+
 /// Section 4.2's cloth alignment: the first frame from the automatic initialisation and a
 /// model-only fit, every later one from the previous frame's result; then rounds alternating
 /// the pose (template fixed) and `T_Est` with beta (pose fixed), every point as skin.
@@ -113,10 +128,8 @@ pub struct AlignmentOptions {
     pub alternate: bool,
     /// Rounds for a frame started from the initialisation.
     pub first_rounds: usize,
-    /// For every frame after the first, also fit the model from the automatic initialisation
-    /// and keep whichever model-only fit (from it or from the previous frame) has the lower
-    /// energy before the rounds start.
-    pub restart_each_frame: bool,
+    /// When a frame after the first also starts from the automatic initialisation.
+    pub restart: Restart,
     /// Solver limits of a round's pose step.
     pub pose_solver: SolverOptions,
     /// Solver limits of a round's template step.
@@ -142,7 +155,14 @@ impl Default for AlignmentOptions {
             rounds: 3,
             alternate: true,
             first_rounds: 5,
-            restart_each_frame: true,
+            // Measured on 8-frame sequences (30k points): where the start from the previous
+            // pose was as good as the restart, 95-97 % of the body lay within 30 mm of the scan;
+            // where the restart won clearly, 32-89 %.
+            restart: Restart::WhenPoor(AgreementLimits {
+                max_median_distance: 0.006,
+                min_coverage: 0.95,
+                near: 0.03,
+            }),
             pose_solver: limits(3),
             template_solver: limits(3),
             max_median_distance: 0.01,

@@ -75,4 +75,3 @@ pub fn parse_fit_options(json: &str) -> Result<FitSettings, String> {
         .map_err(|e| format!("fit options: {e}"))?;
     Ok(FitSettings { options, selection })
 }
-
