@@ -47,8 +47,9 @@ impl SurfaceIndex {
                     continue;
                 }
                 let mut search = Search::new(self, q);
-                let leader = members.is_empty();
                 let own_hint = results[k].map(|r| r.triangle);
+                // A group's first query searches alone unless it has a hint of its own.
+                let leader = members.is_empty() && own_hint.is_none();
                 if let Some(hint) = own_hint.or(previous) {
                     search.offer_triangle(self, hint);
                 }
