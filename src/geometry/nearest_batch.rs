@@ -1,12 +1,12 @@
 //! Closest points for many queries at once: spatially coherent queries share one traversal.
 //!
 //! Consecutive queries (scan order or Morton order) are grouped while they stay within a few
-//! triangle spacings of each other. The group's first query is answered by a normal search; every
-//! other query gets an exact upper bound from its own hint (last iteration's triangle) or from
-//! the first query's triangle. One box-to-box traversal then collects the leaves that can come
-//! within the largest bound of the group's box, and each query scans those leaves' boxes four at
-//! a time. Queries whose bound is too large for the group (far outliers) search on their own.
-//! Answers are exactly those of [`SurfaceIndex::closest_point`].
+//! triangle spacings of each other. A group's first query is answered by a normal search unless
+//! it has a hint of its own; every other query gets an exact upper bound from its own hint (last
+//! iteration's triangle) or from the answer before it. One box-to-box traversal then collects
+//! the leaves that can come within the largest bound of the group's box, and each query scans
+//! those leaves' boxes four at a time. Queries whose bound is too large for the group (far
+//! outliers) search on their own. Answers are exactly those of [`SurfaceIndex::closest_point`].
 
 use glam::{DVec3, Vec4};
 
@@ -159,7 +159,7 @@ struct Member {
     /// Its index in the batch.
     index: usize,
     search: Search,
-    /// Answered by a search of its own (the group's first query, or a far one).
+    /// Answered by a search of its own (the group's first query without a hint, or a far one).
     done: bool,
     /// Warm-started from its own previous result.
     hinted: bool,
