@@ -20,7 +20,6 @@ use crate::fit::{
     initialise, minimize, Energies, FitError, FitScan, FitStage, FitState, FreeVariables,
     InitOptions, Objective, Problem, ScanAgreement, SolverOptions, Workspace,
 };
-use crate::geometry::{SurfaceIndex, TriMesh};
 use crate::model::shape::shaped_vertices;
 use crate::model::{BodyModel, PosedBody};
 use glam::DVec3;
@@ -224,13 +223,9 @@ fn from_previous(
         Restart::WhenPoor(limits) => {
             let posed =
                 PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
-            let agreement = ScanAgreement::measure(
-                &posed,
-                &model.data().triangles,
-                scan.subsample(o.check_points).points(),
-                limits.near,
-            )?;
-            agreement.check(limits, "the body").is_err()
+            agreement(model, &posed, scan, o.check_points, limits.near)?
+                .check(limits, "the body")
+                .is_err()
         }
     };
     let mut start = AlignmentStart::Previous;
@@ -403,8 +398,9 @@ fn accept(
         iterations,
     } = fit;
     let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
-    let median = median_distance(model, &posed, scan, options.alignment.check_points)
-        .map_err(|e| e.to_string())?;
+    let median = agreement(model, &posed, scan, options.alignment.check_points, 0.03)
+        .map_err(|e| e.to_string())?
+        .median_distance;
     if !(median <= options.alignment.max_median_distance) {
         return Err(format!(
             "the alignment does not explain the scan: median point distance {:.1} mm (limit {:.0} mm)",
@@ -427,30 +423,19 @@ fn accept(
     })
 }
 
-/// Median distance from about `count` evenly spread scan points to the posed surface (metres).
-pub fn median_distance(
+/// How well the posed body explains about `count` evenly spread scan points (coverage within
+/// `near` metres).
+fn agreement(
     model: &BodyModel,
     posed: &[DVec3],
     scan: &FitScan,
     count: usize,
-) -> Result<f64, FitError> {
-    let index = SurfaceIndex::new(TriMesh::new(
-        posed.to_vec(),
-        model.data().triangles.clone(),
-    )?)?;
-    let mut d: Vec<f64> = scan
-        .subsample(count)
-        .points()
-        .iter()
-        .map(|&p| {
-            index
-                .closest_point(p)
-                .map_or(f64::INFINITY, |c| c.distance())
-        })
-        .collect();
-    if d.is_empty() {
-        return Ok(f64::INFINITY);
-    }
-    let mid = d.len() / 2;
-    Ok(*d.select_nth_unstable_by(mid, f64::total_cmp).1)
+    near: f64,
+) -> Result<ScanAgreement, FitError> {
+    ScanAgreement::measure(
+        posed,
+        &model.data().triangles,
+        scan.subsample(count).points(),
+        near,
+    )
 }
