@@ -13,13 +13,15 @@
 //! Defaults: every outfit and motion, 30 frames of 150,000 points, one thread. `--quick`:
 //! soccer and shortlong, hips, 8 frames of 30,000 points. `--keep-floor`: fit the scans' floor
 //! points (as cloth) instead of dropping them. `--restart`: when a frame's alignment also starts
-//! from the automatic initialisation (`AlignmentOptions::restart`; default `poor`). The table goes to stdout, the JSON to
+//! from the automatic initialisation (`AlignmentOptions::restart`; default `always`; `poor`:
+//! only when the start from the previous pose leaves under 95 % within 30 mm or a median over
+//! 6 mm). The table goes to stdout, the JSON to
 //! `$CARGO_TARGET_DIR/accuracy.json` (or `target/`).
 
 #[path = "../tests/pipeline_common/mod.rs"]
 mod common;
 
-use bodyfuse::fit::{fit_single_frame, FitScan, NoProgress, SingleFrameOptions};
+use bodyfuse::fit::{fit_single_frame, AgreementLimits, FitScan, NoProgress, SingleFrameOptions};
 use bodyfuse::model::default_model::default_model;
 use bodyfuse::model::{BodyModel, PosedBody};
 use bodyfuse::pipeline::parallel::for_each_frame;
@@ -165,9 +167,15 @@ fn run_pipeline(
         options.floor = None;
     }
     match args.restart.as_deref() {
-        None | Some("poor") => {}
+        None | Some("always") => {}
         Some("never") => options.alignment.restart = Restart::Never,
-        Some("always") => options.alignment.restart = Restart::Always,
+        Some("poor") => {
+            options.alignment.restart = Restart::WhenPoor(AgreementLimits {
+                max_median_distance: 0.006,
+                min_coverage: 0.95,
+                near: 0.03,
+            })
+        }
         Some(other) => panic!("--restart never|poor|always, not {other}"),
     }
     let mut seg = default_segmenter(all_cloth);

@@ -105,7 +105,9 @@ pub enum Restart {
     /// Only from the previous frame (and re-initialised when that alignment fails).
     Never,
     /// When the model-only fit from the previous pose does not meet these limits on
-    /// [`AlignmentOptions::check_points`] points (a limb that moved far between frames).
+    /// [`AlignmentOptions::check_points`] points (a limb that moved far between frames);
+    /// 95 % within 30 mm and a 6 mm median separated the frames where the restart won from
+    /// those where it did not on 8-frame sequences of 30k points.
     WhenPoor(AgreementLimits),
     /// On every frame.
     Always,
@@ -155,14 +157,11 @@ impl Default for AlignmentOptions {
             rounds: 3,
             alternate: true,
             first_rounds: 5,
-            // Measured on 8-frame sequences (30k points): where the start from the previous
-            // pose was as good as the restart, 95-97 % of the body lay within 30 mm of the scan;
-            // where the restart won clearly, 32-89 %.
-            restart: Restart::WhenPoor(AgreementLimits {
-                max_median_distance: 0.006,
-                min_coverage: 0.95,
-                near: 0.03,
-            }),
+            // Every frame: measured on soccer / hips (8 frames of 150k points, one core each,
+            // run side by side) the restart that `WhenPoor` skips there costs no measurable
+            // time (alignment 36.4 s against 36.2 s) and gains 0.07 mm (detailed 2.51 against
+            // 2.58 mm).
+            restart: Restart::Always,
             pose_solver: limits(3),
             template_solver: limits(3),
             max_median_distance: 0.01,
