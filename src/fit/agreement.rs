@@ -5,6 +5,7 @@
 //! well it covers the points).
 
 use super::error::FitError;
+use super::scan::quantile;
 use crate::geometry::{SurfaceIndex, TriMesh, VertexIndex};
 use glam::DVec3;
 
@@ -61,8 +62,7 @@ impl ScanAgreement {
             .map(|c| c.map_or(f64::INFINITY, |c| c.distance()))
             .collect();
         let scan_coverage = d.iter().filter(|&&x| x < near).count() as f64 / d.len() as f64;
-        let mid = d.len() / 2;
-        let median_distance = *d.select_nth_unstable_by(mid, f64::total_cmp).1;
+        let median_distance = quantile(&mut d, 0.5);
         let scan_index = VertexIndex::new(points)?;
         let mut nearest = vec![None; vertices.len()];
         scan_index.nearest_vertices(vertices, &mut nearest);

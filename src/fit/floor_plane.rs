@@ -71,27 +71,19 @@ impl FloorPlane {
     pub fn is_floor(&self, p: DVec3) -> bool {
         self.height_of(p) < self.tolerance
     }
-
-    /// The plane's height (y) at horizontal position (`x`, `z`).
-    pub fn height_at(&self, x: f64, z: f64) -> f64 {
-        let n = self.normal;
-        self.point.y - (n.x * (x - self.point.x) + n.z * (z - self.point.z)) / n.y
-    }
 }
 
 /// The floor under the scan `points` (metres, +Y up), or `None` when none is seen (a scan
 /// cropped above the floor, or one whose lowest points are only the feet). Deterministic.
 pub fn detect_floor(points: &[DVec3], options: &FloorOptions) -> Option<FloorPlane> {
-    let finite: Vec<DVec3> = points.iter().copied().filter(|p| p.is_finite()).collect();
-    if finite.len() < 3 {
+    let finite = || points.iter().copied().filter(|p| p.is_finite());
+    let mut ys: Vec<f64> = finite().map(|p| p.y).collect();
+    if ys.len() < 3 {
         return None;
     }
-    let mut ys: Vec<f64> = finite.iter().map(|p| p.y).collect();
     let k = (ys.len() - 1) / 1000;
     let (_, &mut low, _) = ys.select_nth_unstable_by(k, f64::total_cmp);
-    let candidates: Vec<DVec3> = finite
-        .iter()
-        .copied()
+    let candidates: Vec<DVec3> = finite()
         .filter(|p| p.y <= low + options.search_band)
         .collect();
     if candidates.len() < 3 {
@@ -133,7 +125,8 @@ pub fn detect_floor(points: &[DVec3], options: &FloorOptions) -> Option<FloorPla
             .copied()
             .filter(move |p| normal.dot(*p - point).abs() < options.tolerance)
     };
-    let (point, normal) = least_squares_plane(on_plane(point, normal)).unwrap_or((point, normal));
+    let inliers: Vec<DVec3> = on_plane(point, normal).collect();
+    let (point, normal) = least_squares_plane(&inliers).unwrap_or((point, normal));
     if normal.y < min_up {
         return None;
     }
@@ -156,26 +149,19 @@ pub fn detect_floor(points: &[DVec3], options: &FloorOptions) -> Option<FloorPla
         points: 0,
         area,
     };
-    plane.points = finite.iter().filter(|p| plane.is_floor(**p)).count();
+    plane.points = finite().filter(|p| plane.is_floor(*p)).count();
     Some(plane)
 }
 
 /// The plane y = a x + b z + c closest (vertically, least squares) to `points`, as a point and
 /// an upward unit normal; `None` when they do not fix one (fewer than three, or collinear).
-fn least_squares_plane(points: impl Iterator<Item = DVec3>) -> Option<(DVec3, DVec3)> {
-    let mut n = 0.0;
-    let mut sum = DVec3::ZERO;
-    let pts: Vec<DVec3> = points.collect();
-    for p in &pts {
-        sum += *p;
-        n += 1.0;
-    }
-    if n < 3.0 {
+fn least_squares_plane(points: &[DVec3]) -> Option<(DVec3, DVec3)> {
+    if points.len() < 3 {
         return None;
     }
-    let mean = sum / n;
+    let mean = points.iter().copied().sum::<DVec3>() / points.len() as f64;
     let (mut xx, mut xz, mut zz, mut xy, mut zy) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for p in &pts {
+    for p in points {
         let d = *p - mean;
         xx += d.x * d.x;
         xz += d.x * d.z;
@@ -184,7 +170,7 @@ fn least_squares_plane(points: impl Iterator<Item = DVec3>) -> Option<(DVec3, DV
         zy += d.z * d.y;
     }
     let det = xx * zz - xz * xz;
-    if det.abs() < 1e-12 * (xx * zz).max(1e-30) || det == 0.0 {
+    if !(det > 1e-12 * xx * zz) {
         return None;
     }
     let a = (xy * zz - zy * xz) / det;
@@ -236,7 +222,10 @@ mod tests {
     fn finds_a_level_floor_and_its_points() {
         let pts = scene(0.3, Some(0.7), 0.0);
         let plane = detect_floor(&pts, &FloorOptions::default()).expect("a floor");
-        assert!((plane.height_at(0.0, 0.0) - 0.3).abs() < 0.002, "{plane:?}");
+        assert!(
+            plane.height_of(DVec3::new(0.0, 0.3, 0.0)).abs() < 0.002,
+            "{plane:?}"
+        );
         assert!(plane.normal.y > 0.9999, "{plane:?}");
         assert!(plane.area > 0.8, "{plane:?}");
         let dropped = pts.iter().filter(|p| plane.is_floor(**p)).count();
@@ -251,7 +240,7 @@ mod tests {
         let plane = detect_floor(&pts, &FloorOptions::default()).expect("a floor");
         let expected = DVec3::new(-tilt, 1.0, 0.0).normalize();
         assert!(plane.normal.dot(expected) > 0.9995, "{plane:?}");
-        assert!((plane.height_at(0.5, 0.0) - 0.5 * tilt).abs() < 0.003);
+        assert!(plane.height_of(DVec3::new(0.5, 0.5 * tilt, 0.0)).abs() < 0.003);
     }
 
     #[test]

@@ -13,7 +13,7 @@ use super::agreement::{AgreementLimits, ScanAgreement};
 use super::error::FitError;
 use super::objective::{DataNormalisation, Objective, RobustScales, Weights};
 use super::progress::{FitEvent, FitStage, Progress};
-use super::scan::{FitScan, PointLabel};
+use super::scan::{quantile, FitScan, PointLabel};
 use super::solver::{minimize, Problem, SolverOptions, StageReport, Workspace};
 use super::variables::{FitState, FreeVariables};
 use crate::io::convention::PLAUSIBLE_HEIGHT_M;
@@ -99,12 +99,6 @@ pub struct InitReport {
     pub agreement: Option<ScanAgreement>,
     /// The stages run (hypotheses, then the coarse fit).
     pub stages: Vec<StageReport>,
-}
-
-fn quantile(values: &mut [f64], q: f64) -> f64 {
-    let k = ((values.len() - 1) as f64 * q).round() as usize;
-    let (_, v, _) = values.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
-    *v
 }
 
 /// beta along the model's height direction (minimal norm) giving rest height `height`.

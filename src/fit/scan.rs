@@ -7,6 +7,13 @@ use super::floor_plane::{detect_floor, FloorOptions, FloorPlane};
 use crate::geometry::morton_order;
 use glam::DVec3;
 
+/// The value below which a fraction `q` (clamped to [0, 1]) of `values` lie (the nearest rank;
+/// `values` is reordered). `values` must not be empty.
+pub(crate) fn quantile(values: &mut [f64], q: f64) -> f64 {
+    let k = ((values.len() - 1) as f64 * q.clamp(0.0, 1.0)).round() as usize;
+    *values.select_nth_unstable_by(k, f64::total_cmp).1
+}
+
 /// Whether a scan point is skin (Eq. 3) or cloth (Eq. 4 and E_fit).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum PointLabel {
@@ -111,9 +118,7 @@ impl FitScan {
     /// The height (y) below which a fraction `q` of the points lie.
     pub fn height_quantile(&self, q: f64) -> f64 {
         let mut ys: Vec<f64> = self.points.iter().map(|p| p.y).collect();
-        let k = ((ys.len() - 1) as f64 * q.clamp(0.0, 1.0)).round() as usize;
-        let (_, v, _) = ys.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
-        *v
+        quantile(&mut ys, q)
     }
 
     /// Replaces the skin weights (one per point, each in [0, 1]).
@@ -149,18 +154,13 @@ impl FitScan {
     }
 
     /// The scan without the points on a floor detected under it ([`detect_floor`]), and that
-    /// floor; the scan itself when none is seen. Labels, weights and source indices follow.
-    pub fn without_floor(&self, options: &FloorOptions) -> (FitScan, Option<FloorPlane>) {
-        let Some(floor) = detect_floor(&self.points, options) else {
-            return (self.clone(), None);
-        };
+    /// floor; `None` when none is seen. Labels, weights and source indices follow.
+    pub fn without_floor(&self, options: &FloorOptions) -> Option<(FitScan, FloorPlane)> {
+        let floor = detect_floor(&self.points, options)?;
         let keep: Vec<usize> = (0..self.points.len())
             .filter(|&i| !floor.is_floor(self.points[i]))
             .collect();
-        if keep.is_empty() {
-            return (self.clone(), None);
-        }
-        (self.select(&keep), Some(floor))
+        (!keep.is_empty()).then(|| (self.select(&keep), floor))
     }
 
     /// The same points moved by `f` (e.g. a change of frame), re-sorted in Morton order.

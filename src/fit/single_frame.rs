@@ -20,6 +20,7 @@ use super::solver::{minimize, Problem, SolverOptions, StageReport, Workspace};
 use super::variables::{FitState, FreeVariables};
 use crate::geometry::TriMesh;
 use crate::model::{BodyModel, PosedBody};
+use std::borrow::Cow;
 use std::ops::ControlFlow;
 
 /// Settings of [`fit_single_frame`]; the defaults are the paper's BUFF weights.
@@ -132,9 +133,9 @@ pub fn fit_single_frame(
     options: &SingleFrameOptions,
     progress: &mut dyn Progress,
 ) -> Result<SingleFrameFit, FitError> {
-    let (scan, floor) = match &options.floor_detection {
-        Some(o) => scan.without_floor(o),
-        None => (scan.clone(), None),
+    let (scan, floor) = match options.floor_detection.and_then(|o| scan.without_floor(&o)) {
+        Some((rest, floor)) => (Cow::Owned(rest), Some(floor)),
+        None => (Cow::Borrowed(scan), None),
     };
     if let Some(f) = &floor {
         let note = format!(
