@@ -9,13 +9,15 @@
 //!
 //! `cargo bench --bench accuracy -- [--quick] [--outfits a,b] [--motions a,b] [--frames N]
 //! [--points P] [--threads N] [--seed S] [--no-single] [--keep-floor]
-//! [--restart never|poor|always] [--json PATH]`
+//! [--restart never|poor|always] [--pose-guard off|all-cloth|always] [--pose-guard-weight W]
+//! [--pose-guard-slack METRES] [--alignment-rounds N] [--json PATH]`
 //! Defaults: every outfit and motion, 30 frames of 150,000 points, one thread. `--quick`:
 //! soccer and shortlong, hips, 8 frames of 30,000 points. `--keep-floor`: fit the scans' floor
 //! points (as cloth) instead of dropping them. `--restart`: when a frame's alignment also starts
 //! from the automatic initialisation (`AlignmentOptions::restart`; default `always`; `poor`:
 //! only when the start from the previous pose leaves under 95 % within 30 mm or a median over
-//! 6 mm). The table goes to stdout, the JSON to
+//! 6 mm). `--pose-guard`: where the pose steps are kept on the scan (`PipelineOptions::pose_guard`;
+//! default `all-cloth`: in steps without skin points). The table goes to stdout, the JSON to
 //! `$CARGO_TARGET_DIR/accuracy.json` (or `target/`).
 
 #[path = "../tests/pipeline_common/mod.rs"]
@@ -47,6 +49,10 @@ struct Args {
     single: bool,
     keep_floor: bool,
     restart: Option<String>,
+    pose_guard: Option<String>,
+    pose_guard_weight: Option<f64>,
+    pose_guard_slack: Option<f64>,
+    alignment_rounds: Option<usize>,
     json: std::path::PathBuf,
 }
 
@@ -62,6 +68,10 @@ fn parse_args() -> Args {
         single: true,
         keep_floor: false,
         restart: None,
+        pose_guard: None,
+        pose_guard_weight: None,
+        pose_guard_slack: None,
+        alignment_rounds: None,
         json: std::path::Path::new(&target).join("accuracy.json"),
     };
     let list = |s: String| s.split(',').map(|x| x.trim().to_string()).collect();
@@ -85,6 +95,10 @@ fn parse_args() -> Args {
             "--no-single" => a.single = false,
             "--keep-floor" => a.keep_floor = true,
             "--restart" => a.restart = Some(value()),
+            "--pose-guard" => a.pose_guard = Some(value()),
+            "--pose-guard-weight" => a.pose_guard_weight = Some(value().parse().expect("W")),
+            "--pose-guard-slack" => a.pose_guard_slack = Some(value().parse().expect("metres")),
+            "--alignment-rounds" => a.alignment_rounds = Some(value().parse().expect("N")),
             "--json" => a.json = value().into(),
             other => panic!("unknown argument {other}"),
         }
@@ -177,6 +191,21 @@ fn run_pipeline(
             })
         }
         Some(other) => panic!("--restart never|poor|always, not {other}"),
+    }
+    match args.pose_guard.as_deref() {
+        None | Some("all-cloth") => {}
+        Some("off") => options.pose_guard.weight = 0.0,
+        Some("always") => options.pose_guard.without_skin_only = false,
+        Some(other) => panic!("--pose-guard off|all-cloth|always, not {other}"),
+    }
+    if let Some(w) = args.pose_guard_weight {
+        options.pose_guard.weight = w;
+    }
+    if let Some(s) = args.pose_guard_slack {
+        options.pose_guard.slack = s;
+    }
+    if let Some(n) = args.alignment_rounds {
+        options.alignment.rounds = n;
     }
     let mut seg = default_segmenter(all_cloth);
     let result = fit_sequence_with(
@@ -271,7 +300,9 @@ fn main() {
     let report = json!({
         "benchmark": "bodyfuse accuracy (synthetic sequences, paper section 6.2 metric)",
         "frames": args.frames, "points": args.points, "threads": args.threads, "seed": args.seed,
-        "keep_floor": args.keep_floor, "restart": args.restart,
+        "keep_floor": args.keep_floor, "restart": args.restart, "pose_guard": args.pose_guard,
+        "pose_guard_weight": args.pose_guard_weight, "pose_guard_slack": args.pose_guard_slack,
+        "alignment_rounds": args.alignment_rounds,
         "rows": rows, "table": table,
         "wall_s": started.elapsed().as_secs_f64(),
         "peak_memory_mb": peak_memory_mb(),

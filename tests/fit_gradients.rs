@@ -171,8 +171,31 @@ fn skin_outside_fit_gradients_free_form() {
         floor: Some(posed[lowest].y + 0.03),
         ..weights_only(|w| w.floor = 100.0)
     };
+    // The model-to-scan term beyond an allowance: some vertices within theirs (free), some
+    // beyond (charged for the excess only).
+    let allowance: Vec<f64> = (0..model.n_vertices())
+        .map(|i| [0.0, 0.002, 0.004, 0.001, 0.003][i % 5])
+        .collect();
+    let beyond_allowance = Objective {
+        model_to_scan_allowance: Some(&allowance),
+        ..weights_only(|w| w.model_to_scan = 10.0)
+    };
+    let charged = Workspace::new()
+        .evaluate(
+            &Problem {
+                model,
+                scan: &scan,
+                objective: beyond_allowance,
+                free: FreeVariables::full(model),
+                stage: FitStage::FreeForm,
+            },
+            &state,
+        )
+        .unwrap();
+    assert!(charged.model_to_scan > 0.0, "{charged:?}");
     for objective in [
         floor,
+        beyond_allowance,
         weights_only(|w| w.skin = 100.0),
         weights_only(|w| w.outside = 100.0),
         weights_only(|w| w.fit = 3.0),

@@ -7,7 +7,7 @@ use super::energy::Energies;
 use super::error::FitError;
 use super::fit_term::fit_term;
 use super::floor_term::{floor_term, FloorRow};
-use super::model_to_scan_term::model_to_scan_term;
+use super::model_to_scan_term::{beyond_allowance, model_to_scan_term};
 use super::objective::Objective;
 use super::outside_term::outside_term;
 use super::scan::{FitScan, PointLabel};
@@ -140,6 +140,10 @@ impl DataPass {
         }
         if w.model_to_scan > 0.0 {
             e.model_to_scan = self.evaluate_model_to_scan(model, scan, objective)?;
+        } else {
+            // No rows left over from an earlier problem with the term on (the
+            // initialisation's one-way stage follows its two-way stage on the same pass).
+            self.m2s_omega.clear();
         }
         e.floor = floor_term(&self.posed.vertices, objective, &mut self.floor_rows);
         Ok(e)
@@ -174,11 +178,24 @@ impl DataPass {
         let term = model_to_scan_term(&objective.weights, &objective.scales, scale);
         self.m2s_omega.clear();
         let mut energy = 0.0;
-        for nearest in &self.m2s_nearest {
+        for (k, nearest) in self.m2s_nearest.iter().enumerate() {
             let (e, o) = match nearest {
                 Some(nv) => {
                     let d = nv.distance_squared.sqrt();
-                    (term.energy(d), term.omega(d))
+                    let allowance = objective
+                        .model_to_scan_allowance
+                        .map_or(0.0, |a| a[self.m2s_vertices[k] as usize]);
+                    let r = beyond_allowance(d, allowance);
+                    // The quadratic omega |v - s|^2 has the gradient of rho(d - allowance):
+                    // omega = rho'(r) / (2 d) = omega(r) r / d.
+                    let omega = if allowance == 0.0 {
+                        term.omega(d)
+                    } else if r > 0.0 {
+                        term.omega(r) * r / d
+                    } else {
+                        0.0
+                    };
+                    (term.energy(r), omega)
                 }
                 None => (0.0, 0.0),
             };
@@ -213,16 +230,16 @@ impl DataPass {
         for row in &self.floor_rows {
             system.add_vertex_axis(row.vertex as usize, 1, -row.depth, row.weight);
         }
-        if !self.m2s_omega.is_empty() {
-            let scan_points = scan.points();
-            for (k, &v) in self.m2s_vertices.iter().enumerate() {
-                let (Some(nv), omega) = (self.m2s_nearest[k], self.m2s_omega[k]) else {
-                    continue;
-                };
-                let v = v as usize;
-                let offset = self.posed.vertices[v] - scan_points[nv.vertex as usize];
-                system.add_vertex_offset(v, offset, omega);
+        for (k, &v) in self.m2s_vertices.iter().enumerate() {
+            let (Some(nv), Some(&omega)) = (self.m2s_nearest[k], self.m2s_omega.get(k)) else {
+                continue;
+            };
+            if omega == 0.0 {
+                continue;
             }
+            let v = v as usize;
+            let offset = self.posed.vertices[v] - points[nv.vertex as usize];
+            system.add_vertex_offset(v, offset, omega);
         }
     }
 }

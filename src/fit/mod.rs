@@ -46,6 +46,7 @@ pub use energy::Energies;
 pub use error::FitError;
 pub use floor_plane::{detect_floor, FloorOptions, FloorPlane};
 pub use init::{initialise, InitOptions, InitReport};
+pub use model_to_scan_term::coverage_allowance;
 pub use objective::{CouplingTarget, DataNormalisation, Objective, RobustScales, Weights};
 pub use progress::{FitEvent, FitStage, IterationReport, IterationTimings, NoProgress, Progress};
 pub use scan::{FitScan, PointLabel};

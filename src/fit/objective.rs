@@ -22,8 +22,9 @@ pub struct Weights {
     /// Weight of the optional shape prior `|beta|^2` (beta has unit variance); 0 = off, as the
     /// paper found it made no significant difference.
     pub shape_prior: f64,
-    /// Weight of the model-to-scan term (model vertex to nearest scan point, Geman-McClure);
-    /// used by the initialisation only.
+    /// Weight of the model-to-scan term (model vertex to nearest scan point, Geman-McClure):
+    /// the initialisation's two-way term, and the pipeline's guard that keeps a model-only pose
+    /// from leaving the scan ([`Objective::model_to_scan_allowance`]).
     pub model_to_scan: f64,
     /// Weight of the floor term (posed body vertices below [`Objective::floor`]), where one is set.
     pub floor: f64,
@@ -153,6 +154,11 @@ pub struct Objective<'a> {
     /// Not in the paper: E_outside keeps the body inside visible cloth only, and nothing is
     /// seen under a shoe's sole, so E_fit can drag feet down through it (`docs/fitting.md`).
     pub floor: Option<f64>,
+    /// Per model vertex, how far (metres) it may lie from its nearest scan point before the
+    /// model-to-scan term charges it (the residual is the distance beyond this; the pipeline's
+    /// pose guard); `None`: every distance is charged. Not in the paper: see
+    /// [`super::model_to_scan_term`].
+    pub model_to_scan_allowance: Option<&'a [f64]>,
 }
 
 impl Default for Objective<'_> {
@@ -165,6 +171,7 @@ impl Default for Objective<'_> {
             normalisation: DataNormalisation::default(),
             anchor: 0.0,
             floor: None,
+            model_to_scan_allowance: None,
         }
     }
 }

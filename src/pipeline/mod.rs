@@ -4,7 +4,7 @@
 //! One file per stage, data flowing one way: [`input`] (named scans, `--frames` [`frames`],
 //! one convention for the sequence), [`alignment`] (section 4.2's cloth alignment),
 //! [`segmentation`] (the skin/cloth hook, [`colour`] its colour segmenter), [`poses`] (model-only poses to unpose the
-//! alignments with), [`fusion_scan`] (Fig. 2c), [`fusion_shape`]
+//! alignments with, kept on the scan by [`pose_guard`]), [`fusion_scan`] (Fig. 2c), [`fusion_shape`]
 //! (Eq. 7), [`tracking`] (Eq. 8, frames in parallel through [`parallel`]), and [`runner`]'s
 //! [`fit_sequence`] tying them together with [`progress`] events and cancellation; [`result`]
 //! holds the outcome, [`options`] the settings. Shared by the stages: [`labelled_frame`] (a frame
@@ -25,6 +25,7 @@ pub mod input;
 pub mod labelled_frame;
 pub mod options;
 pub mod parallel;
+pub mod pose_guard;
 pub mod poses;
 pub mod progress;
 pub mod result;
@@ -44,6 +45,7 @@ pub use options::{
     parse_weight_overrides, AlignmentOptions, FusionOptions, PipelineOptions, PoseOptions, Restart,
     TrackingOptions,
 };
+pub use pose_guard::PoseGuard;
 pub use progress::{NoPipelineProgress, PipelineEvent, PipelineProgress, PipelineStage};
 pub use result::{FrameResult, FrameStatus, SequenceResult, StageTimings};
 pub use runner::{fit_sequence, fit_sequence_with};

@@ -2,6 +2,7 @@
 //! (section 4.1; the paper's BUFF values by default, section 6.2) and each stage's solver budget.
 
 use super::fusion_scan::FusionScanOptions;
+use super::pose_guard::PoseGuard;
 use crate::fit::{
     AgreementLimits, FloorOptions, RobustScales, SkinWeightOptions, SolverOptions, Weights,
 };
@@ -34,6 +35,8 @@ pub struct PipelineOptions {
     pub alignment: AlignmentOptions,
     /// Per-frame model-only poses for unposing.
     pub poses: PoseOptions,
+    /// What keeps the pose steps (the model-only poses, tracking's pose-only step) on the scan.
+    pub pose_guard: PoseGuard,
     /// Which alignment vertices make the fusion scan.
     pub fusion_scan: FusionScanOptions,
     /// Fusion shape (Eq. 7).
@@ -57,6 +60,7 @@ impl Default for PipelineOptions {
             skin_weight: SkinWeightOptions::default(),
             alignment: AlignmentOptions::default(),
             poses: PoseOptions::default(),
+            pose_guard: PoseGuard::default(),
             fusion_scan: FusionScanOptions::default(),
             fusion: FusionOptions::default(),
             tracking: TrackingOptions::default(),

@@ -3,7 +3,8 @@
 //! from the cloth alignment. The alignment's own pose is poorly determined (its free-form
 //! template can absorb a pose error at little coupling cost), while the model's pose under
 //! the cloth terms is not; unposing every posed alignment with these poses and one shared shape
-//! lines the alignments up in the canonical frame (measured in `docs/fit-output.md`).
+//! lines the alignments up in the canonical frame (measured in `docs/fit-output.md`). Without
+//! skin points, [`super::pose_guard`] keeps the limbs on the scan.
 
 use super::labelled_frame::LabelledFrame;
 use super::options::PipelineOptions;
@@ -31,14 +32,16 @@ pub fn body_pose(
         beta: alignment.state.beta.clone(),
         pose: alignment.state.pose.clone(),
     };
+    let allowance = options.pose_guard.allowance(model, &state, &scan)?;
+    let objective = Objective {
+        weights: options.weights,
+        scales: options.scales,
+        ..Objective::default()
+    };
     let problem = Problem {
         model,
         scan: &scan,
-        objective: Objective {
-            weights: options.weights,
-            scales: options.scales,
-            ..Objective::default()
-        },
+        objective: options.pose_guard.apply(objective, allowance.as_deref()),
         free: FreeVariables::model_only(model),
         stage: POSE_STEP,
     };

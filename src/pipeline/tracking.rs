@@ -118,7 +118,7 @@ pub fn tracking_objective<'a>(fusion: &'a FusionShape, options: &PipelineOptions
 
 /// The pose-only step of Eq. 8: theta and the translation of `state` (whose template is
 /// `T_Fu`) on a subsample of `scan` (labels and g set), E_fit at the fixed template's wide
-/// scale. Returns the solver iterations.
+/// scale, kept on the scan by [`super::pose_guard`]. Returns the solver iterations.
 pub fn pose_on_fusion(
     model: &BodyModel,
     scan: &FitScan,
@@ -133,10 +133,11 @@ pub fn pose_on_fusion(
         return Ok(0);
     }
     let sub = scan.subsample(o.pose_points);
+    let allowance = options.pose_guard.allowance(model, state, &sub)?;
     let problem = Problem {
         model,
         scan: &sub,
-        objective: *objective,
+        objective: options.pose_guard.apply(*objective, allowance.as_deref()),
         free: FreeVariables {
             template: false,
             shape: false,
