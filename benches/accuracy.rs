@@ -10,7 +10,8 @@
 //! `cargo bench --bench accuracy -- [--quick] [--outfits a,b] [--motions a,b] [--frames N]
 //! [--points P] [--threads N] [--seed S] [--no-single] [--keep-floor]
 //! [--restart never|poor|always] [--pose-guard off|all-cloth|always] [--pose-guard-weight W]
-//! [--pose-guard-slack METRES] [--alignment-rounds N] [--json PATH]`
+//! [--pose-guard-slack METRES] [--alignment-rounds N]
+//! [--restart-facings N] [--model-only-points N] [--json PATH]`
 //! Defaults: every outfit and motion, 30 frames of 150,000 points, one thread. `--quick`:
 //! soccer and shortlong, hips, 8 frames of 30,000 points. `--keep-floor`: fit the scans' floor
 //! points (as cloth) instead of dropping them. `--restart`: when a frame's alignment also starts
@@ -53,6 +54,8 @@ struct Args {
     pose_guard_weight: Option<f64>,
     pose_guard_slack: Option<f64>,
     alignment_rounds: Option<usize>,
+    restart_facings: Option<usize>,
+    model_only_points: Option<usize>,
     json: std::path::PathBuf,
 }
 
@@ -72,6 +75,8 @@ fn parse_args() -> Args {
         pose_guard_weight: None,
         pose_guard_slack: None,
         alignment_rounds: None,
+        restart_facings: None,
+        model_only_points: None,
         json: std::path::Path::new(&target).join("accuracy.json"),
     };
     let list = |s: String| s.split(',').map(|x| x.trim().to_string()).collect();
@@ -99,6 +104,8 @@ fn parse_args() -> Args {
             "--pose-guard-weight" => a.pose_guard_weight = Some(value().parse().expect("W")),
             "--pose-guard-slack" => a.pose_guard_slack = Some(value().parse().expect("metres")),
             "--alignment-rounds" => a.alignment_rounds = Some(value().parse().expect("N")),
+            "--restart-facings" => a.restart_facings = Some(value().parse().expect("N")),
+            "--model-only-points" => a.model_only_points = Some(value().parse().expect("N")),
             "--json" => a.json = value().into(),
             other => panic!("unknown argument {other}"),
         }
@@ -163,6 +170,18 @@ fn timings_json(t: &StageTimings, frames: usize) -> serde_json::Value {
     })
 }
 
+/// Per frame, how its cloth alignment was started (`AlignmentStart::name`) and its seconds.
+fn alignment_starts(result: &SequenceResult) -> Vec<serde_json::Value> {
+    result
+        .frames
+        .iter()
+        .map(|f| match &f.alignment {
+            Some(a) => json!({"start": a.start.name(), "seconds": a.seconds}),
+            None => serde_json::Value::Null,
+        })
+        .collect()
+}
+
 fn peak_memory_mb() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
@@ -206,6 +225,12 @@ fn run_pipeline(
     }
     if let Some(n) = args.alignment_rounds {
         options.alignment.rounds = n;
+    }
+    if let Some(n) = args.restart_facings {
+        options.alignment.restart_facings = n;
+    }
+    if let Some(n) = args.model_only_points {
+        options.alignment.model_only_points = n;
     }
     let mut seg = default_segmenter(all_cloth);
     let result = fit_sequence_with(
@@ -285,11 +310,13 @@ fn main() {
                     "skin_fraction": gt_result.skin_fraction,
                     "per_frame_mm": gt.frames.iter().map(|f| f.1).collect::<Vec<_>>(),
                     "timings": timings_json(&gt_result.timings, fitted),
+                    "alignment_starts": alignment_starts(&gt_result),
                     "warnings": gt_result.warnings},
                 "all_cloth": {"fusion_mm": cloth.fusion_mm, "fusion_canonical_mm": cloth_canonical,
                     "detailed_mm": cloth.detailed_mm,
                     "per_frame_mm": cloth.frames.iter().map(|f| f.1).collect::<Vec<_>>(),
                     "timings": timings_json(&cloth_result.timings, cloth_result.fitted().count()),
+                    "alignment_starts": alignment_starts(&cloth_result),
                     "warnings": cloth_result.warnings},
                 "synth_s": synth_s,
             }));
@@ -302,7 +329,8 @@ fn main() {
         "frames": args.frames, "points": args.points, "threads": args.threads, "seed": args.seed,
         "keep_floor": args.keep_floor, "restart": args.restart, "pose_guard": args.pose_guard,
         "pose_guard_weight": args.pose_guard_weight, "pose_guard_slack": args.pose_guard_slack,
-        "alignment_rounds": args.alignment_rounds,
+        "alignment_rounds": args.alignment_rounds, "restart_facings": args.restart_facings,
+        "model_only_points": args.model_only_points,
         "rows": rows, "table": table,
         "wall_s": started.elapsed().as_secs_f64(),
         "peak_memory_mb": peak_memory_mb(),

@@ -27,6 +27,9 @@ use std::ops::ControlFlow;
 pub struct InitOptions {
     /// Facing directions tried, evenly spaced in yaw.
     pub yaw_hypotheses: usize,
+    /// Yaw of the first hypothesis (radians about +Y; 0 faces +Z): a known facing, e.g. the
+    /// previous frame's ([`facing_yaw`]), tried alone with `yaw_hypotheses = 1`.
+    pub yaw_offset: f64,
     /// Scan points for each hypothesis' short fit.
     pub hypothesis_points: usize,
     /// Iterations of each hypothesis' short fit.
@@ -56,6 +59,7 @@ impl Default for InitOptions {
     fn default() -> Self {
         Self {
             yaw_hypotheses: 4,
+            yaw_offset: 0.0,
             hypothesis_points: 1500,
             hypothesis_iterations: 6,
             coarse_points: 5000,
@@ -134,6 +138,13 @@ fn extreme_vertices(v: &[DVec3]) -> (usize, usize) {
         }
     }
     (top, bottom)
+}
+
+/// The facing of `state`: the yaw about +Y (radians, 0 facing +Z) of its root rotation, as
+/// [`InitOptions::yaw_offset`] takes it.
+pub fn facing_yaw(state: &FitState) -> f64 {
+    let forward = crate::model::rotation::rodrigues(state.pose.rotations[0]) * DVec3::Z;
+    forward.x.atan2(forward.z)
 }
 
 /// A rest-pose state with shape `beta`, turned by `yaw` about +Y (about the root joint), standing
@@ -257,7 +268,7 @@ pub fn initialise(
     let mut best: Option<(f64, FitState)> = None;
     let n_hyp = options.yaw_hypotheses.max(1);
     for h in 0..n_hyp {
-        let yaw = std::f64::consts::TAU * h as f64 / n_hyp as f64;
+        let yaw = options.yaw_offset + std::f64::consts::TAU * h as f64 / n_hyp as f64;
         let mut state = placed_state(model, &beta, yaw, floor, centre);
         let problem = Problem {
             model,
@@ -357,4 +368,23 @@ pub fn initialise(
         .check(&options.acceptance, "the best body")
         .map_err(FitError::InitialisationFailed)?;
     Ok((state, report))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::default_model::default_model;
+
+    #[test]
+    fn facing_yaw_reads_the_root_rotation_back() {
+        let model = default_model();
+        for yaw in [0.0, 0.7, -2.0, 3.0] {
+            let state = placed_state(model, &vec![0.0; model.n_shape()], yaw, 0.0, DVec3::ZERO);
+            assert!((facing_yaw(&state) - yaw).abs() < 1e-12, "{yaw}");
+        }
+        // A lean forward does not change the facing.
+        let mut state = FitState::rest(model);
+        state.pose.rotations[0] = DVec3::new(0.3, 0.0, 0.0);
+        assert!(facing_yaw(&state).abs() < 1e-12);
+    }
 }

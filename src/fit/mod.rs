@@ -45,7 +45,7 @@ pub use agreement::{AgreementLimits, ScanAgreement};
 pub use energy::Energies;
 pub use error::FitError;
 pub use floor_plane::{detect_floor, FloorOptions, FloorPlane};
-pub use init::{initialise, InitOptions, InitReport};
+pub use init::{facing_yaw, initialise, InitOptions, InitReport};
 pub use model_to_scan_term::coverage_allowance;
 pub use objective::{CouplingTarget, DataNormalisation, Objective, RobustScales, Weights};
 pub use progress::{FitEvent, FitStage, IterationReport, IterationTimings, NoProgress, Progress};

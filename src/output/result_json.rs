@@ -141,6 +141,46 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
     let t = &r.timings;
     let w = &o.weights;
     let s = &o.scales;
+    let g = &o.pose_guard;
+    let pose_guard = json!({"weight": g.weight, "slack_mm": g.slack * 1e3,
+                            "without_skin_only": g.without_skin_only});
+    let alignment = json!({
+        "model_only_points": o.alignment.model_only_points,
+        "model_only_solver": solver(&o.alignment.model_only_solver),
+        "subsample": o.alignment.subsample, "rounds": o.alignment.rounds,
+        "first_rounds": o.alignment.first_rounds, "alternate": o.alignment.alternate,
+        "restart_facings": o.alignment.restart_facings,
+        "pose_solver": solver(&o.alignment.pose_solver),
+        "template_solver": solver(&o.alignment.template_solver),
+        "max_median_distance_mm": o.alignment.max_median_distance * 1e3,
+        "check_points": o.alignment.check_points,
+    });
+    let parameters = json!({
+        "units": choice(&o.units), "up": choice(&o.up),
+        "frames": r.selection.to_string(), "input_files": r.total_files,
+        "all_cloth": o.all_cloth,
+        "weights": {"skin": w.skin, "outside": w.outside, "fit": w.fit, "coupling": w.coupling,
+                    "prior": w.prior, "shape_prior": w.shape_prior},
+        "anchor": o.anchor,
+        "robust_scales_mm": {"skin": s.skin * 1e3, "fit": s.fit * 1e3},
+        "skin_weight_mm": {"midpoint": o.skin_weight.midpoint * 1e3, "width": o.skin_weight.width * 1e3},
+        "alignment": alignment,
+        "poses": {"points": o.poses.points, "solver": solver(&o.poses.solver)},
+        "pose_guard": pose_guard,
+        "fusion_scan": {"max_support_distance_mm": o.fusion_scan.max_support_distance * 1e3},
+        "fusion": {
+            "shape_points": o.fusion.shape_points, "shape_solver": solver(&o.fusion.shape_solver),
+            "subsample": o.fusion.subsample, "subsample_solver": solver(&o.fusion.subsample_solver),
+            "full_solver": solver(&o.fusion.full_solver),
+        },
+        "tracking": {
+            "coupling_scale": o.tracking.coupling_scale,
+            "pose_points": o.tracking.pose_points, "pose_solver": solver(&o.tracking.pose_solver),
+            "subsample": o.tracking.subsample, "subsample_solver": solver(&o.tracking.subsample_solver),
+            "full_solver": solver(&o.tracking.full_solver),
+        },
+        "fps": o.fps,
+    });
     json!({
         "format": RESULT_FORMAT,
         "version": RESULT_VERSION,
@@ -190,39 +230,6 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
             "tracking": t.tracking, "total": t.total,
         },
         "threads": r.threads,
-        "parameters": {
-            "units": choice(&o.units), "up": choice(&o.up),
-            "frames": r.selection.to_string(), "input_files": r.total_files,
-            "all_cloth": o.all_cloth,
-            "weights": {"skin": w.skin, "outside": w.outside, "fit": w.fit, "coupling": w.coupling,
-                        "prior": w.prior, "shape_prior": w.shape_prior},
-            "anchor": o.anchor,
-            "robust_scales_mm": {"skin": s.skin * 1e3, "fit": s.fit * 1e3},
-            "skin_weight_mm": {"midpoint": o.skin_weight.midpoint * 1e3, "width": o.skin_weight.width * 1e3},
-            "alignment": {
-                "model_only_points": o.alignment.model_only_points,
-                "model_only_solver": solver(&o.alignment.model_only_solver),
-                "subsample": o.alignment.subsample, "rounds": o.alignment.rounds,
-                "first_rounds": o.alignment.first_rounds, "alternate": o.alignment.alternate,
-                "pose_solver": solver(&o.alignment.pose_solver),
-                "template_solver": solver(&o.alignment.template_solver),
-                "max_median_distance_mm": o.alignment.max_median_distance * 1e3,
-                "check_points": o.alignment.check_points,
-            },
-            "poses": {"points": o.poses.points, "solver": solver(&o.poses.solver)},
-            "fusion_scan": {"max_support_distance_mm": o.fusion_scan.max_support_distance * 1e3},
-            "fusion": {
-                "shape_points": o.fusion.shape_points, "shape_solver": solver(&o.fusion.shape_solver),
-                "subsample": o.fusion.subsample, "subsample_solver": solver(&o.fusion.subsample_solver),
-                "full_solver": solver(&o.fusion.full_solver),
-            },
-            "tracking": {
-                "coupling_scale": o.tracking.coupling_scale,
-                "pose_points": o.tracking.pose_points, "pose_solver": solver(&o.tracking.pose_solver),
-                "subsample": o.tracking.subsample, "subsample_solver": solver(&o.tracking.subsample_solver),
-                "full_solver": solver(&o.tracking.full_solver),
-            },
-            "fps": o.fps,
-        },
+        "parameters": parameters,
     })
 }

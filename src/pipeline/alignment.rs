@@ -17,8 +17,8 @@ use super::options::{PipelineOptions, Restart};
 use super::progress::{EventSink, FitRelay, PipelineEvent, PipelineStage};
 use crate::fit::progress::Stopwatch;
 use crate::fit::{
-    initialise, minimize, Energies, FitError, FitScan, FitStage, FitState, FreeVariables,
-    InitOptions, Objective, Problem, ScanAgreement, SolverOptions, Workspace,
+    facing_yaw, initialise, minimize, Energies, FitError, FitScan, FitStage, FitState,
+    FreeVariables, InitOptions, Objective, Problem, ScanAgreement, SolverOptions, Workspace,
 };
 use crate::model::shape::shaped_vertices;
 use crate::model::{BodyModel, PosedBody};
@@ -230,7 +230,12 @@ fn from_previous(
     };
     let mut start = AlignmentStart::Previous;
     if restart {
-        let (mut fresh, init_iterations) = initialised(model, scan, ws, relay)?;
+        let init = InitOptions {
+            yaw_hypotheses: o.restart_facings.max(1),
+            yaw_offset: facing_yaw(previous),
+            ..InitOptions::default()
+        };
+        let (mut fresh, init_iterations) = initialised(model, scan, &init, ws, relay)?;
         iterations += init_iterations;
         iterations += minimize(&problem, &mut fresh, &o.model_only_solver, ws, relay)?
             .iterations
@@ -269,7 +274,7 @@ fn from_scratch(
     relay: &mut FitRelay,
 ) -> Result<Fitted, FitError> {
     let o = &options.alignment;
-    let (mut state, mut iterations) = initialised(model, scan, ws, relay)?;
+    let (mut state, mut iterations) = initialised(model, scan, &InitOptions::default(), ws, relay)?;
     let sub = scan.subsample(o.model_only_points);
     let problem = model_only_problem(model, &sub, options);
     iterations += minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?
@@ -292,10 +297,11 @@ fn from_scratch(
 fn initialised(
     model: &BodyModel,
     scan: &FitScan,
+    options: &InitOptions,
     ws: &mut Workspace,
     relay: &mut FitRelay,
 ) -> Result<(FitState, usize), FitError> {
-    let (state, report) = initialise(model, scan, &InitOptions::default(), ws, relay)?;
+    let (state, report) = initialise(model, scan, options, ws, relay)?;
     let iterations = report.stages.iter().map(|s| s.iterations.len()).sum();
     Ok((state, iterations))
 }

@@ -136,6 +136,10 @@ pub struct AlignmentOptions {
     pub first_rounds: usize,
     /// When a frame after the first also starts from the automatic initialisation.
     pub restart: Restart,
+    /// Facing hypotheses of that restart, evenly spaced from the previous frame's facing
+    /// (`InitOptions::yaw_offset`); the first frame and a re-initialisation try the
+    /// initialisation's own.
+    pub restart_facings: usize,
     /// Solver limits of a round's pose step.
     pub pose_solver: SolverOptions,
     /// Solver limits of a round's template step.
@@ -154,11 +158,15 @@ impl Default for AlignmentOptions {
             relative_tolerance: 1e-3,
             ..SolverOptions::default()
         };
+        // Speed (150k-point frames, one core, 4 frames x 4 sequences): 2 rounds instead of 3,
+        // 10k model-only points instead of 20k and one restart facing instead of 4 took a
+        // frame after the first from 2.5 s to 1.6-1.8 s, the errors within 0.15 mm
+        // (`docs/pipeline.md`).
         Self {
-            model_only_points: 20_000,
+            model_only_points: 10_000,
             model_only_solver: limits(15),
             subsample: 20_000,
-            rounds: 3,
+            rounds: 2,
             alternate: true,
             first_rounds: 5,
             // Every frame: measured on soccer / hips (8 frames of 150k points, one core each,
@@ -166,6 +174,7 @@ impl Default for AlignmentOptions {
             // time (alignment 36.4 s against 36.2 s) and gains 0.07 mm (detailed 2.51 against
             // 2.58 mm).
             restart: Restart::Always,
+            restart_facings: 1,
             pose_solver: limits(3),
             template_solver: limits(3),
             max_median_distance: 0.01,
