@@ -95,6 +95,13 @@ impl PipelineOptions {
         if !(self.fps.is_finite() && self.fps > 0.0) {
             return Err(format!("fps = {} must be positive", self.fps));
         }
+        let g = &self.pose_guard;
+        if !(g.weight.is_finite() && g.weight >= 0.0 && g.slack.is_finite() && g.slack >= 0.0) {
+            return Err(format!(
+                "pose guard weight {} and slack {} m must be finite and >= 0",
+                g.weight, g.slack
+            ));
+        }
         if !(self.alignment.max_median_distance > 0.0) {
             return Err("the alignment's acceptance distance must be positive".into());
         }
@@ -342,5 +349,8 @@ mod tests {
             assert!(parse_weight_overrides(bad, &mut w).is_err(), "{bad}");
         }
         assert!(PipelineOptions::default().validate().is_ok());
+        let mut o = PipelineOptions::default();
+        o.pose_guard.slack = f64::NAN;
+        assert!(o.validate().unwrap_err().contains("pose guard"));
     }
 }
