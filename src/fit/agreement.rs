@@ -63,12 +63,10 @@ impl ScanAgreement {
             .collect();
         let scan_coverage = d.iter().filter(|&&x| x < near).count() as f64 / d.len() as f64;
         let median_distance = quantile(&mut d, 0.5);
-        let scan_index = VertexIndex::new(points)?;
-        let mut nearest = vec![None; vertices.len()];
-        scan_index.nearest_vertices(vertices, &mut nearest);
-        let body_coverage = nearest
+        let body_coverage = VertexIndex::new(points)?
+            .nearest_squared_distances(vertices)
             .iter()
-            .filter(|n| n.is_some_and(|n| n.distance_squared < near * near))
+            .filter(|&&d2| d2 < near * near)
             .count() as f64
             / vertices.len().max(1) as f64;
         Ok(Self {

@@ -46,15 +46,10 @@ pub fn coverage_allowance(
     if points.is_empty() {
         return Err(FitError::EmptyScan);
     }
-    let index = VertexIndex::new(points)?;
-    let mut nearest = vec![None; vertices.len()];
-    index.nearest_vertices(vertices, &mut nearest);
-    Ok(nearest
+    Ok(VertexIndex::new(points)?
+        .nearest_squared_distances(vertices)
         .iter()
-        .map(|n| {
-            n.map_or(f64::INFINITY, |n| n.distance_squared.sqrt())
-                .max(slack)
-        })
+        .map(|d2| d2.sqrt().max(slack))
         .collect())
 }
 

@@ -164,6 +164,16 @@ impl VertexIndex {
         }
     }
 
+    /// Per query, the squared distance to its nearest vertex (infinite when there is none).
+    pub fn nearest_squared_distances(&self, queries: &[DVec3]) -> Vec<f64> {
+        let mut nearest = vec![None; queries.len()];
+        self.nearest_vertices(queries, &mut nearest);
+        nearest
+            .iter()
+            .map(|n| n.map_or(f64::INFINITY, |n| n.distance_squared))
+            .collect()
+    }
+
     fn reorder_slots(&mut self) {
         self.slot_vertex.clear();
         self.slot_vertex

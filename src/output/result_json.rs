@@ -141,20 +141,6 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
     let t = &r.timings;
     let w = &o.weights;
     let s = &o.scales;
-    let g = &o.pose_guard;
-    let pose_guard = json!({"weight": g.weight, "slack_mm": g.slack * 1e3,
-                            "without_skin_only": g.without_skin_only});
-    let alignment = json!({
-        "model_only_points": o.alignment.model_only_points,
-        "model_only_solver": solver(&o.alignment.model_only_solver),
-        "subsample": o.alignment.subsample, "rounds": o.alignment.rounds,
-        "first_rounds": o.alignment.first_rounds, "alternate": o.alignment.alternate,
-        "restart_facings": o.alignment.restart_facings,
-        "pose_solver": solver(&o.alignment.pose_solver),
-        "template_solver": solver(&o.alignment.template_solver),
-        "max_median_distance_mm": o.alignment.max_median_distance * 1e3,
-        "check_points": o.alignment.check_points,
-    });
     let parameters = json!({
         "units": choice(&o.units), "up": choice(&o.up),
         "frames": r.selection.to_string(), "input_files": r.total_files,
@@ -164,9 +150,20 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
         "anchor": o.anchor,
         "robust_scales_mm": {"skin": s.skin * 1e3, "fit": s.fit * 1e3},
         "skin_weight_mm": {"midpoint": o.skin_weight.midpoint * 1e3, "width": o.skin_weight.width * 1e3},
-        "alignment": alignment,
+        "alignment": {
+            "model_only_points": o.alignment.model_only_points,
+            "model_only_solver": solver(&o.alignment.model_only_solver),
+            "subsample": o.alignment.subsample, "rounds": o.alignment.rounds,
+            "first_rounds": o.alignment.first_rounds, "alternate": o.alignment.alternate,
+            "restart_facings": o.alignment.restart_facings,
+            "pose_solver": solver(&o.alignment.pose_solver),
+            "template_solver": solver(&o.alignment.template_solver),
+            "max_median_distance_mm": o.alignment.max_median_distance * 1e3,
+            "check_points": o.alignment.check_points,
+        },
         "poses": {"points": o.poses.points, "solver": solver(&o.poses.solver)},
-        "pose_guard": pose_guard,
+        "pose_guard": {"weight": o.pose_guard.weight, "slack_mm": o.pose_guard.slack * 1e3,
+                       "without_skin_only": o.pose_guard.without_skin_only},
         "fusion_scan": {"max_support_distance_mm": o.fusion_scan.max_support_distance * 1e3},
         "fusion": {
             "shape_points": o.fusion.shape_points, "shape_solver": solver(&o.fusion.shape_solver),

@@ -104,11 +104,10 @@ pub fn observed_vertices(
     let Ok(index) = VertexIndex::new(scan_points) else {
         return vec![false; posed_alignment.len()];
     };
-    let mut nearest = vec![None; posed_alignment.len()];
-    index.nearest_vertices(posed_alignment, &mut nearest);
-    nearest
+    index
+        .nearest_squared_distances(posed_alignment)
         .iter()
-        .map(|n| n.is_some_and(|n| n.distance_squared <= max_distance * max_distance))
+        .map(|&d2| d2 <= max_distance * max_distance)
         .collect()
 }
 

@@ -56,6 +56,22 @@ fn empty_and_duplicate_points() {
     assert!(VertexIndex::new(&[DVec3::NAN]).is_err());
 }
 
+#[test]
+fn squared_distances_per_query() {
+    let index = VertexIndex::new(&[DVec3::ZERO, DVec3::X]).unwrap();
+    let d2 = index.nearest_squared_distances(&[
+        DVec3::new(0.0, 0.5, 0.0),
+        DVec3::new(1.0, 0.0, 0.25),
+        DVec3::NAN,
+    ]);
+    assert_eq!(d2[..2], [0.25, 0.0625]);
+    assert_eq!(d2[2], f64::INFINITY);
+    assert!(VertexIndex::new(&[])
+        .unwrap()
+        .nearest_squared_distances(&[DVec3::ZERO])[0]
+        .is_infinite());
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
