@@ -390,8 +390,13 @@ pub fn pose_from_stance(model: &BodyModel, rest: &[DVec3], stance: &Stance) -> P
         let ankle_pos = h + u * d;
         let thigh0 = rest[knee] - rest[hip];
         let shin0 = rest[ankle] - rest[knee];
-        c.set_global(hip, aim(thigh0, DVec3::Z, k - h, front));
-        c.set_global(knee, aim(shin0, DVec3::Z, ankle_pos - k, front));
+        // Each bone's pole is its own direction turned forward in the bend plane (about the
+        // knee's hinge): `front` itself would flip to behind a thigh that passes it in a deep
+        // squat, twisting the leg half a turn.
+        let hinge = u.cross(w);
+        let pole_of = |bone: DVec3| hinge.cross(bone);
+        c.set_global(hip, aim(thigh0, DVec3::Z, k - h, pole_of(k - h)));
+        c.set_global(knee, aim(shin0, DVec3::Z, ankle_pos - k, pole_of(ankle_pos - k)));
         // Feet flat, facing where they faced at rest.
         c.set_global(ankle, DMat3::IDENTITY);
         if let Some(foot) = j(&format!("{side}_foot")) {
@@ -399,4 +404,42 @@ pub fn pose_from_stance(model: &BodyModel, rest: &[DVec3], stance: &Stance) -> P
         }
     }
     c.pose
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::default_model::default_model;
+    use crate::model::shape::joints;
+
+    /// No joint's local rotation jumps between instants 1/400 of a motion apart (the fastest,
+    /// the shoulders mill's arm passing its pole, turns 0.1 rad; a bone frame whose pole flips
+    /// twists the limb half a turn, which the scans then show).
+    #[test]
+    fn every_joint_turns_continuously() {
+        let model = default_model();
+        let rest = joints(model, &vec![0.0; model.n_shape()]);
+        let names = model.skeleton().names();
+        for name in MOTIONS {
+            let motion = Motion::by_name(name).unwrap();
+            let steps = 400;
+            let dt = motion.duration / steps as f64;
+            let mut previous: Option<Pose> = None;
+            for step in 0..=steps {
+                let pose = motion.pose(model, &rest, step as f64 * dt);
+                if let Some(p) = &previous {
+                    for (j, (a, b)) in p.rotations.iter().zip(&pose.rotations).enumerate() {
+                        let turn = axis_angle(rodrigues(*a).transpose() * rodrigues(*b)).length();
+                        assert!(
+                            turn < 0.25,
+                            "{name}: {} turns {turn:.2} rad at t = {:.2} s",
+                            names[j],
+                            step as f64 * dt
+                        );
+                    }
+                }
+                previous = Some(pose);
+            }
+        }
+    }
 }
