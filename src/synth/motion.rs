@@ -396,7 +396,10 @@ pub fn pose_from_stance(model: &BodyModel, rest: &[DVec3], stance: &Stance) -> P
         let hinge = u.cross(w);
         let pole_of = |bone: DVec3| hinge.cross(bone);
         c.set_global(hip, aim(thigh0, DVec3::Z, k - h, pole_of(k - h)));
-        c.set_global(knee, aim(shin0, DVec3::Z, ankle_pos - k, pole_of(ankle_pos - k)));
+        c.set_global(
+            knee,
+            aim(shin0, DVec3::Z, ankle_pos - k, pole_of(ankle_pos - k)),
+        );
         // Feet flat, facing where they faced at rest.
         c.set_global(ankle, DMat3::IDENTITY);
         if let Some(foot) = j(&format!("{side}_foot")) {
