@@ -108,6 +108,7 @@ fn weights_only(w: impl Fn(&mut Weights)) -> Objective<'static> {
         shape_prior: 0.0,
         model_to_scan: 0.0,
         floor: 0.0,
+        foot_flat: 0.0,
     };
     w(&mut weights);
     Objective {
@@ -171,6 +172,24 @@ fn skin_outside_fit_gradients_free_form() {
         floor: Some(posed[lowest].y + 0.03),
         ..weights_only(|w| w.floor = 100.0)
     };
+    // The flat-foot term: both feet within reach of a floor at the lowest posed vertex.
+    let foot_flat = Objective {
+        floor: Some(posed[lowest].y),
+        ..weights_only(|w| w.foot_flat = 100.0)
+    };
+    let flat_energy = Workspace::new()
+        .evaluate(
+            &Problem {
+                model,
+                scan: &scan,
+                objective: foot_flat,
+                free: FreeVariables::full(model),
+                stage: FitStage::FreeForm,
+            },
+            &state,
+        )
+        .unwrap();
+    assert!(flat_energy.foot_flat > 0.0, "{flat_energy:?}");
     // The model-to-scan term beyond an allowance: some vertices within theirs (free), some
     // beyond (charged for the excess only).
     let allowance: Vec<f64> = (0..model.n_vertices())
@@ -195,6 +214,7 @@ fn skin_outside_fit_gradients_free_form() {
     assert!(charged.model_to_scan > 0.0, "{charged:?}");
     for objective in [
         floor,
+        foot_flat,
         beyond_allowance,
         weights_only(|w| w.skin = 100.0),
         weights_only(|w| w.outside = 100.0),

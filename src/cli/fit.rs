@@ -50,7 +50,8 @@ pub struct FitArgs {
     /// Frames to fit, by position in the sorted list: A:B[:STEP] (B exclusive), e.g. 0:30:2.
     #[arg(long, default_value = "0:")]
     pub frames: FrameSelection,
-    /// Objective weights, e.g. skin=100,outside=100,fit=3,coupling=1,prior=0.01.
+    /// Objective weights, e.g. skin=100,outside=100,fit=3,coupling=1,prior=0.003 (also floor,
+    /// foot_flat).
     #[arg(long)]
     pub weights: Option<String>,
     /// Worker threads for independent frames (default: every core).

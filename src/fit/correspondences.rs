@@ -1,12 +1,13 @@
 //! The data pass of one iteration: pose the body, refit the surface index, find every scan
 //! point's closest point on M(T_Est, theta) (batched, warm-started from the last pass) and score
-//! the data terms (Eq. 3, Eq. 4, E_fit, the floor term, and the initialisation's model-to-scan
-//! term).
+//! the data terms (Eq. 3, Eq. 4, E_fit, the floor and flat-foot terms, and the initialisation's
+//! model-to-scan term).
 
 use super::energy::Energies;
 use super::error::FitError;
 use super::fit_term::fit_term;
-use super::floor_term::{floor_term, FloorRow};
+use super::floor_term::{floor_term, HeightRow};
+use super::foot_flat_term::{foot_flat_term, FootSoles};
 use super::model_to_scan_term::{beyond_allowance, model_to_scan_term};
 use super::objective::Objective;
 use super::outside_term::outside_term;
@@ -37,7 +38,11 @@ pub struct DataPass {
     /// Number of cloth points inside the body at the last evaluation.
     pub inside_count: usize,
     /// Posed vertices below the floor.
-    floor_rows: Vec<FloorRow>,
+    floor_rows: Vec<HeightRow>,
+    /// The model's foot soles (flat-foot term), found on first use.
+    soles: Option<FootSoles>,
+    /// Sole vertices of the feet on the floor.
+    foot_flat_rows: Vec<HeightRow>,
 }
 
 impl DataPass {
@@ -54,6 +59,8 @@ impl DataPass {
             m2s_omega: Vec::new(),
             inside_count: 0,
             floor_rows: Vec::new(),
+            soles: None,
+            foot_flat_rows: Vec::new(),
         }
     }
 
@@ -146,6 +153,13 @@ impl DataPass {
             self.m2s_omega.clear();
         }
         e.floor = floor_term(&self.posed.vertices, objective, &mut self.floor_rows);
+        let soles = self.soles.get_or_insert_with(|| FootSoles::new(model));
+        e.foot_flat = foot_flat_term(
+            &self.posed.vertices,
+            soles,
+            objective,
+            &mut self.foot_flat_rows,
+        );
         Ok(e)
     }
 
@@ -227,8 +241,8 @@ impl DataPass {
                 omega,
             );
         }
-        for row in &self.floor_rows {
-            system.add_vertex_axis(row.vertex as usize, 1, -row.depth, row.weight);
+        for row in self.floor_rows.iter().chain(&self.foot_flat_rows) {
+            system.add_vertex_axis(row.vertex as usize, 1, row.offset, row.weight);
         }
         for (k, &v) in self.m2s_vertices.iter().enumerate() {
             let (Some(nv), Some(&omega)) = (self.m2s_nearest[k], self.m2s_omega.get(k)) else {

@@ -22,6 +22,8 @@ pub struct Energies {
     pub model_to_scan: f64,
     /// The floor term (body vertices below the floor plane, squared depth).
     pub floor: f64,
+    /// The flat-foot term (sole heights of the feet on the floor).
+    pub foot_flat: f64,
 }
 
 impl Energies {
@@ -35,11 +37,12 @@ impl Energies {
             + self.shape_prior
             + self.model_to_scan
             + self.floor
+            + self.foot_flat
     }
 
-    /// The data terms only (skin, outside, fit, model-to-scan, floor).
+    /// The data terms only (skin, outside, fit, model-to-scan, floor, flat feet).
     pub fn data(&self) -> f64 {
-        self.skin + self.outside + self.fit + self.model_to_scan + self.floor
+        self.skin + self.outside + self.fit + self.model_to_scan + self.floor + self.foot_flat
     }
 
     /// Whether every term is finite.

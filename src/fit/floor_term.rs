@@ -6,13 +6,14 @@
 
 use super::objective::Objective;
 
-/// One posed vertex below the floor.
+/// One residual on a posed vertex's height: `offset = y - target` (metres), energy
+/// `weight offset^2` (the floor and flat-foot terms).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FloorRow {
+pub struct HeightRow {
     /// The vertex.
     pub vertex: u32,
-    /// How far below the floor it is (metres, positive).
-    pub depth: f64,
+    /// Its height minus the target height (metres; negative below the floor).
+    pub offset: f64,
     /// Its weight (lambda and normalisation included).
     pub weight: f64,
 }
@@ -22,7 +23,7 @@ pub struct FloorRow {
 pub fn floor_term(
     vertices: &[glam::DVec3],
     objective: &Objective,
-    rows: &mut Vec<FloorRow>,
+    rows: &mut Vec<HeightRow>,
 ) -> f64 {
     rows.clear();
     let Some(floor) = objective.floor else {
@@ -38,9 +39,9 @@ pub fn floor_term(
         let depth = floor - v.y;
         if depth > 0.0 {
             energy += weight * depth * depth;
-            rows.push(FloorRow {
+            rows.push(HeightRow {
                 vertex: i as u32,
-                depth,
+                offset: -depth,
                 weight,
             });
         }

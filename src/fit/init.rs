@@ -74,6 +74,7 @@ impl Default for InitOptions {
                 shape_prior: 0.1,
                 model_to_scan: 0.0,
                 floor: 0.0,
+                foot_flat: 0.0,
             },
             scales: RobustScales {
                 skin: 0.05,

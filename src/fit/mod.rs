@@ -5,7 +5,7 @@
 //!
 //! One file per job: whether a body explains a scan ([`agreement`]), the penalties ([`robust`]), the scan ([`scan`]), the skin weight g
 //! ([`skin_weight`]), one file per term ([`skin_term`], [`outside_term`], [`fit_term`],
-//! [`coupling_term`], [`prior_term`], [`floor_term`], the initialisation's
+//! [`coupling_term`], [`prior_term`], [`floor_term`], [`foot_flat_term`], the initialisation's
 //! [`model_to_scan_term`]; the point terms share [`point_term`]), the data pass
 //! ([`correspondences`]), the posed-vertex system ([`vertex_system`]), the unknowns
 //! ([`variables`]), the normal equations ([`normal_equations`]), the sparse Cholesky
@@ -22,6 +22,7 @@ pub mod error;
 pub mod fit_term;
 pub mod floor_plane;
 pub mod floor_term;
+pub mod foot_flat_term;
 pub mod init;
 pub mod linear_solver;
 pub mod model_to_scan_term;

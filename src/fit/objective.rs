@@ -28,6 +28,9 @@ pub struct Weights {
     pub model_to_scan: f64,
     /// Weight of the floor term (posed body vertices below [`Objective::floor`]), where one is set.
     pub floor: f64,
+    /// Weight of the flat-foot term (the soles of feet on [`Objective::floor`] level,
+    /// `foot_flat_term.rs`), where a floor is set.
+    pub foot_flat: f64,
 }
 
 impl Default for Weights {
@@ -41,6 +44,7 @@ impl Default for Weights {
             shape_prior: 0.0,
             model_to_scan: 0.0,
             floor: 100.0,
+            foot_flat: 100.0,
         }
     }
 }
@@ -150,9 +154,10 @@ pub struct Objective<'a> {
     /// `sum_i w_i^2 |T_Est,i - T_target,i|^2`. It fixes the template's position relative to the
     /// joints, which the edges of Eq. 5 leave free; 0 (the default) is the paper's edge-only term.
     pub anchor: f64,
-    /// Height (metres, +Y up) of a floor the posed body must not sink below, or `None`.
-    /// Not in the paper: E_outside keeps the body inside visible cloth only, and nothing is
-    /// seen under a shoe's sole, so E_fit can drag feet down through it (`docs/fitting.md`).
+    /// Height (metres, +Y up) of a floor the posed body must not sink below, and on which a
+    /// foot that reaches it lies flat, or `None`. Not in the paper: E_outside keeps the body
+    /// inside visible cloth only, and nothing is seen under a shoe's sole, so E_fit can drag
+    /// feet down through it (`docs/fitting.md`) and the ankle is barely seen.
     pub floor: Option<f64>,
     /// Per model vertex, how far (metres) it may lie from its nearest scan point before the
     /// model-to-scan term charges it (the residual is the distance beyond this; the pipeline's

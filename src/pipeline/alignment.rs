@@ -213,7 +213,7 @@ fn from_previous(
         pose: previous.pose.clone(),
     };
     let sub = scan.subsample(o.model_only_points);
-    let problem = model_only_problem(model, &sub, options);
+    let problem = model_only_problem(model, &sub, options.floor_under(scan), options);
     let mut iterations = minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?
         .iterations
         .len();
@@ -276,7 +276,7 @@ fn from_scratch(
     let o = &options.alignment;
     let (mut state, mut iterations) = initialised(model, scan, &InitOptions::default(), ws, relay)?;
     let sub = scan.subsample(o.model_only_points);
-    let problem = model_only_problem(model, &sub, options);
+    let problem = model_only_problem(model, &sub, options.floor_under(scan), options);
     iterations += minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?
         .iterations
         .len();
@@ -310,23 +310,26 @@ fn initialised(
 fn model_only_problem<'a>(
     model: &'a BodyModel,
     sub: &'a FitScan,
+    floor: Option<f64>,
     options: &PipelineOptions,
 ) -> Problem<'a> {
     Problem {
         model,
         scan: sub,
-        objective: objective(options),
+        objective: objective(options, floor),
         free: FreeVariables::model_only(model),
         stage: ALIGNMENT_STEP,
     }
 }
 
-/// The single-frame objective (every point skin here) with the pipeline's weights.
-fn objective(options: &PipelineOptions) -> Objective<'static> {
+/// The single-frame objective (every point skin here) with the pipeline's weights, on the
+/// frame's `floor`.
+fn objective(options: &PipelineOptions, floor: Option<f64>) -> Objective<'static> {
     Objective {
         weights: options.weights,
         scales: options.scales,
         anchor: options.anchor,
+        floor,
         ..Objective::default()
     }
 }
@@ -349,6 +352,7 @@ fn alternate(
         state = state.with_free_form(model);
     }
     let o = &options.alignment;
+    let floor = options.floor_under(scan);
     let sub = (o.subsample > 0 && o.subsample < scan.len()).then(|| scan.subsample(o.subsample));
     let pose = FreeVariables {
         template: false,
@@ -375,7 +379,7 @@ fn alternate(
             let problem = Problem {
                 model,
                 scan: points,
-                objective: objective(options),
+                objective: objective(options, floor),
                 free,
                 stage: ALIGNMENT_STEP,
             };

@@ -4,7 +4,8 @@
 use super::fusion_scan::FusionScanOptions;
 use super::pose_guard::PoseGuard;
 use crate::fit::{
-    AgreementLimits, FloorOptions, RobustScales, SkinWeightOptions, SolverOptions, Weights,
+    floor_below_scan, AgreementLimits, FitScan, FloorOptions, RobustScales, SkinWeightOptions,
+    SolverOptions, Weights,
 };
 use crate::io::convention::{Choice, Units, UpAxis};
 
@@ -20,6 +21,10 @@ pub struct PipelineOptions {
     /// How each frame's floor is found and dropped before anything else (`None`: every point
     /// is kept; floor points then count as cloth and pull the feet out along the floor).
     pub floor: Option<FloorOptions>,
+    /// The objective's floor height, this far (metres) below each frame's lowest scan points
+    /// (its 0.1 % height quantile, as in the single-frame fit): the body may not sink below it,
+    /// and a foot that reaches it lies flat (the floor and flat-foot terms). `None`: neither.
+    pub floor_margin: Option<f64>,
     /// Section 4.1's lambdas, used by every stage (the alignment has no cloth term, so only
     /// skin, coupling and prior matter there).
     pub weights: Weights,
@@ -54,6 +59,7 @@ impl Default for PipelineOptions {
             up: Choice::Auto,
             all_cloth: false,
             floor: Some(FloorOptions::default()),
+            floor_margin: Some(0.01),
             weights: Weights::default(),
             anchor: 0.1,
             scales: RobustScales::default(),
@@ -70,6 +76,11 @@ impl Default for PipelineOptions {
 }
 
 impl PipelineOptions {
+    /// The objective's floor under `scan` ([`PipelineOptions::floor_margin`]).
+    pub fn floor_under(&self, scan: &FitScan) -> Option<f64> {
+        self.floor_margin.map(|m| floor_below_scan(scan, m))
+    }
+
     /// Checks ranges; the message names the setting.
     pub fn validate(&self) -> Result<(), String> {
         let w = &self.weights;
@@ -325,9 +336,11 @@ pub fn parse_weight_overrides(spec: &str, weights: &mut Weights) -> Result<(), S
             "coupling" | "cpl" => &mut weights.coupling,
             "prior" => &mut weights.prior,
             "shape_prior" | "shape" => &mut weights.shape_prior,
+            "floor" => &mut weights.floor,
+            "foot_flat" | "flat" => &mut weights.foot_flat,
             other => {
                 return Err(format!(
-                    "--weights: unknown key {other:?} (skin, outside, fit, coupling, prior, shape_prior)"
+                    "--weights: unknown key {other:?} (skin, outside, fit, coupling, prior, shape_prior, floor, foot_flat)"
                 ))
             }
         };

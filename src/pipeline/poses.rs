@@ -36,6 +36,7 @@ pub fn body_pose(
     let objective = Objective {
         weights: options.weights,
         scales: options.scales,
+        floor: options.floor_under(&scan),
         ..Objective::default()
     };
     let problem = Problem {
