@@ -88,6 +88,18 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
         serde_json::from_slice(&std::fs::read(out.join("result.json")).unwrap()).unwrap();
     assert_eq!(json["convention"]["units"], "m", "{}", json["convention"]);
     assert_eq!(json["frames"].as_array().map(Vec::len), Some(2));
+    // Every option that shapes the result is recorded, and every term's energy.
+    let p = &json["parameters"];
+    assert_eq!(p["weights"]["foot_flat"], 100.0, "{p}");
+    assert_eq!(p["floor_margin_mm"], 10.0, "{p}");
+    assert!(p["fusion"]["refine_rounds"].is_u64(), "{p}");
+    assert!(p["tracking"]["free_pose"].is_boolean(), "{p}");
+    assert!(p["fusion_scan"]["max_inward_offset_mm"].is_f64(), "{p}");
+    let fitted = &json["frames"][0];
+    assert!(
+        fitted["tracking"]["energies"]["foot_flat"].is_f64(),
+        "{fitted}"
+    );
     let glb = std::fs::read(out.join("result.glb")).unwrap();
     assert_eq!(&glb[..4], b"glTF");
     let (ok, err) = run(&["fit", &s(&dir.path().join("nothing")), "-o", &s(&out)]);

@@ -19,7 +19,8 @@ pub const RESULT_VERSION: u32 = 1;
 fn energies(e: &Energies) -> Value {
     json!({
         "skin": e.skin, "outside": e.outside, "fit": e.fit, "coupling": e.coupling,
-        "prior": e.prior, "shape_prior": e.shape_prior, "total": e.total(),
+        "prior": e.prior, "shape_prior": e.shape_prior, "floor": e.floor,
+        "model_to_scan": e.model_to_scan, "foot_flat": e.foot_flat, "total": e.total(),
     })
 }
 
@@ -146,7 +147,9 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
         "frames": r.selection.to_string(), "input_files": r.total_files,
         "all_cloth": o.all_cloth,
         "weights": {"skin": w.skin, "outside": w.outside, "fit": w.fit, "coupling": w.coupling,
-                    "prior": w.prior, "shape_prior": w.shape_prior},
+                    "prior": w.prior, "shape_prior": w.shape_prior, "floor": w.floor,
+                    "foot_flat": w.foot_flat},
+        "floor_margin_mm": o.floor_margin.map(|m| m * 1e3),
         "anchor": o.anchor,
         "robust_scales_mm": {"skin": s.skin * 1e3, "fit": s.fit * 1e3},
         "skin_weight_mm": {"midpoint": o.skin_weight.midpoint * 1e3, "width": o.skin_weight.width * 1e3},
@@ -164,14 +167,16 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
         "poses": {"points": o.poses.points, "solver": solver(&o.poses.solver)},
         "pose_guard": {"weight": o.pose_guard.weight, "slack_mm": o.pose_guard.slack * 1e3,
                        "without_skin_only": o.pose_guard.without_skin_only},
-        "fusion_scan": {"max_support_distance_mm": o.fusion_scan.max_support_distance * 1e3},
+        "fusion_scan": {"max_support_distance_mm": o.fusion_scan.max_support_distance * 1e3,
+                        "max_inward_offset_mm": o.fusion_scan.max_inward_offset * 1e3},
         "fusion": {
             "shape_points": o.fusion.shape_points, "shape_solver": solver(&o.fusion.shape_solver),
             "subsample": o.fusion.subsample, "subsample_solver": solver(&o.fusion.subsample_solver),
             "full_solver": solver(&o.fusion.full_solver),
+            "refine_rounds": o.fusion.refine_rounds,
         },
         "tracking": {
-            "coupling_scale": o.tracking.coupling_scale,
+            "coupling_scale": o.tracking.coupling_scale, "free_pose": o.tracking.free_pose,
             "pose_points": o.tracking.pose_points, "pose_solver": solver(&o.tracking.pose_solver),
             "subsample": o.tracking.subsample, "subsample_solver": solver(&o.tracking.subsample_solver),
             "full_solver": solver(&o.tracking.full_solver),
