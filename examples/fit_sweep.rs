@@ -130,6 +130,9 @@ fn main() {
     if let Some(v) = num("w_floor") {
         options.weights.floor = v;
     }
+    if let Some(v) = num("w_foot_flat") {
+        options.weights.foot_flat = v;
+    }
     if let Some(v) = num("reference") {
         options.normalisation = DataNormalisation::ReferencePoints(v);
     }
