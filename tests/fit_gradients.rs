@@ -177,18 +177,18 @@ fn skin_outside_fit_gradients_free_form() {
         floor: Some(posed[lowest].y),
         ..weights_only(|w| w.foot_flat = 100.0)
     };
-    let flat_energy = Workspace::new()
-        .evaluate(
-            &Problem {
-                model,
-                scan: &scan,
-                objective: foot_flat,
-                free: FreeVariables::full(model),
-                stage: FitStage::FreeForm,
-            },
-            &state,
-        )
-        .unwrap();
+    let energies = |objective: Objective| {
+        let free = FreeVariables::full(model);
+        let problem = Problem {
+            model,
+            scan: &scan,
+            objective,
+            free,
+            stage: FitStage::FreeForm,
+        };
+        Workspace::new().evaluate(&problem, &state).unwrap()
+    };
+    let flat_energy = energies(foot_flat);
     assert!(flat_energy.foot_flat > 0.0, "{flat_energy:?}");
     // The model-to-scan term beyond an allowance: some vertices within theirs (free), some
     // beyond (charged for the excess only).
@@ -199,18 +199,7 @@ fn skin_outside_fit_gradients_free_form() {
         model_to_scan_allowance: Some(&allowance),
         ..weights_only(|w| w.model_to_scan = 10.0)
     };
-    let charged = Workspace::new()
-        .evaluate(
-            &Problem {
-                model,
-                scan: &scan,
-                objective: beyond_allowance,
-                free: FreeVariables::full(model),
-                stage: FitStage::FreeForm,
-            },
-            &state,
-        )
-        .unwrap();
+    let charged = energies(beyond_allowance);
     assert!(charged.model_to_scan > 0.0, "{charged:?}");
     for objective in [
         floor,
