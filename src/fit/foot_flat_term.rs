@@ -16,6 +16,7 @@ use glam::DVec3;
 use super::floor_term::HeightRow;
 use super::objective::{CouplingTarget, Objective};
 use crate::model::normals::vertex_normals;
+use crate::model::parts::Part;
 use crate::model::BodyModel;
 
 /// A foot is on the floor while every sole vertex is at most this far above the floor (metres):
@@ -35,6 +36,7 @@ pub struct FootSoles {
     feet: Vec<Sole>,
 }
 
+/// One foot's sole: its vertices and their heights in the model's mean template.
 #[derive(Clone, Debug)]
 struct Sole {
     vertices: Vec<u32>,
@@ -49,10 +51,7 @@ impl FootSoles {
         let d = model.data();
         let normals = vertex_normals(&d.template, &d.triangles);
         let mut feet = Vec::new();
-        for foot in [
-            crate::model::parts::Part::LeftFoot,
-            crate::model::parts::Part::RightFoot,
-        ] {
+        for foot in [Part::LeftFoot, Part::RightFoot] {
             let on_foot = || (0..d.template.len()).filter(move |&i| d.parts[i] == foot);
             let lowest = on_foot()
                 .map(|i| d.template[i].y)
