@@ -178,12 +178,11 @@ fn skin_outside_fit_gradients_free_form() {
         ..weights_only(|w| w.foot_flat = 100.0)
     };
     let energies = |objective: Objective| {
-        let free = FreeVariables::full(model);
         let problem = Problem {
             model,
             scan: &scan,
             objective,
-            free,
+            free: FreeVariables::full(model),
             stage: FitStage::FreeForm,
         };
         Workspace::new().evaluate(&problem, &state).unwrap()
