@@ -7,7 +7,7 @@ use super::energy::Energies;
 use super::error::FitError;
 use super::fit_term::fit_term;
 use super::floor_term::{floor_term, HeightRow};
-use super::foot_flat_term::{foot_flat_term, FootSoles};
+use super::foot_flat_term::{self, foot_flat_term, FootSoles};
 use super::model_to_scan_term::{beyond_allowance, model_to_scan_term};
 use super::objective::Objective;
 use super::outside_term::outside_term;
@@ -153,13 +153,19 @@ impl DataPass {
             self.m2s_omega.clear();
         }
         e.floor = floor_term(&self.posed.vertices, objective, &mut self.floor_rows);
-        let soles = self.soles.get_or_insert_with(|| FootSoles::new(model));
-        e.foot_flat = foot_flat_term(
-            &self.posed.vertices,
-            soles,
-            objective,
-            &mut self.foot_flat_rows,
-        );
+        // The soles are found on first use, so stages without the term never build them.
+        e.foot_flat = if foot_flat_term::applies(objective) {
+            let soles = self.soles.get_or_insert_with(|| FootSoles::new(model));
+            foot_flat_term(
+                &self.posed.vertices,
+                soles,
+                objective,
+                &mut self.foot_flat_rows,
+            )
+        } else {
+            self.foot_flat_rows.clear();
+            0.0
+        };
         Ok(e)
     }
 

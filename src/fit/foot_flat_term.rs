@@ -84,6 +84,11 @@ impl FootSoles {
     }
 }
 
+/// Whether `objective` has the flat-foot term: a floor and a non-zero weight.
+pub fn applies(objective: &Objective) -> bool {
+    objective.floor.is_some() && objective.weights.foot_flat != 0.0
+}
+
 /// The flat-foot term of the posed `vertices` (+Y up) under `objective`, with one row per sole
 /// vertex of each foot on the floor written to `rows` (cleared first): residual
 /// `y_i - c_i - m`, whose gradient is exact with m held fixed (the residuals sum to zero).
@@ -95,14 +100,11 @@ pub fn foot_flat_term(
     rows: &mut Vec<HeightRow>,
 ) -> f64 {
     rows.clear();
-    let (Some(floor), w) = (objective.floor, objective.weights.foot_flat) else {
+    let Some(floor) = objective.floor.filter(|_| applies(objective)) else {
         return 0.0;
     };
-    if w == 0.0 {
-        return 0.0;
-    }
     let n = vertices.len();
-    let weight = w * objective.normalisation.scale(n, n);
+    let weight = objective.weights.foot_flat * objective.normalisation.scale(n, n);
     let mut energy = 0.0;
     for sole in &soles.feet {
         let height = |k: usize| vertices[sole.vertices[k] as usize].y;
