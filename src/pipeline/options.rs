@@ -91,10 +91,15 @@ impl PipelineOptions {
             ("coupling", w.coupling),
             ("prior", w.prior),
             ("shape_prior", w.shape_prior),
+            ("floor", w.floor),
+            ("foot_flat", w.foot_flat),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(format!("weight {name} = {v} must be finite and >= 0"));
             }
+        }
+        if let Some(m) = self.floor_margin.filter(|m| !(m.is_finite() && *m >= 0.0)) {
+            return Err(format!("floor margin = {m} m must be finite and >= 0"));
         }
         if !(self.anchor.is_finite() && self.anchor >= 0.0) {
             return Err(format!("anchor = {} must be finite and >= 0", self.anchor));
@@ -365,5 +370,11 @@ mod tests {
         let mut o = PipelineOptions::default();
         o.pose_guard.slack = f64::NAN;
         assert!(o.validate().unwrap_err().contains("pose guard"));
+        let mut o = PipelineOptions::default();
+        o.weights.foot_flat = -1.0;
+        assert!(o.validate().unwrap_err().contains("foot_flat"));
+        let mut o = PipelineOptions::default();
+        o.floor_margin = Some(f64::INFINITY);
+        assert!(o.validate().unwrap_err().contains("floor margin"));
     }
 }
