@@ -200,7 +200,23 @@ fn skin_outside_fit_gradients_free_form() {
     };
     let charged = energies(beyond_allowance);
     assert!(charged.model_to_scan > 0.0, "{charged:?}");
+    // The shape prior about a mean other than zero (the alignment's pull toward the previous
+    // frame's beta): no energy at the mean, some away from it.
+    let shape_mean: Vec<f64> = (0..state.beta.len())
+        .map(|k| 0.3 - 0.1 * k as f64)
+        .collect();
+    let about_mean = Objective {
+        shape_mean: Some(&shape_mean),
+        ..weights_only(|w| w.shape_prior = 0.5)
+    };
+    assert!(energies(about_mean).shape_prior > 0.0);
+    let at_mean = Objective {
+        shape_mean: Some(&state.beta),
+        ..about_mean
+    };
+    assert_eq!(energies(at_mean).shape_prior, 0.0);
     for objective in [
+        about_mean,
         floor,
         foot_flat,
         beyond_allowance,

@@ -57,7 +57,16 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
     assert!(ok, "{err}");
     let stems = to_metres(&scans);
     assert_eq!(stems.len(), 3);
-    let (ok, err) = run(&["fit", &s(&scans), "-o", &s(&out), "--frames", "0:3:2"]);
+    let (ok, err) = run(&[
+        "fit",
+        &s(&scans),
+        "-o",
+        &s(&out),
+        "--frames",
+        "0:3:2",
+        "--shape-inertia",
+        "0.25",
+    ]);
     assert!(ok, "{err}");
     for f in [
         "fusion_shape.ply",
@@ -94,7 +103,10 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
     assert_eq!(p["floor_margin_mm"], 10.0, "{p}");
     assert!(p["fusion"]["refine_rounds"].is_u64(), "{p}");
     assert!(p["tracking"]["free_pose"].is_boolean(), "{p}");
+    assert_eq!(p["alignment"]["shape_inertia"], 0.25, "{p}");
     assert!(p["fusion_scan"]["max_inward_offset_mm"].is_f64(), "{p}");
+    let (ok, err) = run(&["fit", &s(&scans), "-o", &s(&out), "--shape-inertia=-1"]);
+    assert!(!ok && err.contains("shape inertia"), "{err}");
     let fitted = &json["frames"][0];
     assert!(
         fitted["tracking"]["energies"]["foot_flat"].is_f64(),

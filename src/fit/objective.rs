@@ -164,6 +164,10 @@ pub struct Objective<'a> {
     /// pose guard); `None`: every distance is charged. Not in the paper: see
     /// [`super::model_to_scan_term`].
     pub model_to_scan_allowance: Option<&'a [f64]>,
+    /// The mean the shape prior `lambda_shape |beta - mean|^2` pulls beta toward, or `None`
+    /// for zero (the model's mean shape). The pipeline's alignment gives the previous frame's
+    /// shape, so that beta changes little between frames.
+    pub shape_mean: Option<&'a [f64]>,
 }
 
 impl Default for Objective<'_> {
@@ -177,6 +181,7 @@ impl Default for Objective<'_> {
             anchor: 0.0,
             floor: None,
             model_to_scan_allowance: None,
+            shape_mean: None,
         }
     }
 }

@@ -1,14 +1,26 @@
 //! E_prior, Eq. 6: the Mahalanobis pose prior `(theta - mu)^T Sigma^-1 (theta - mu)` through the
-//! model's [`PosePrior`] Gauss-Newton residuals, and the optional shape prior `|beta|^2`
-//! (beta has unit variance in the default model).
+//! model's [`PosePrior`] Gauss-Newton residuals, and the optional shape prior
+//! `|beta - mean|^2` (beta has unit variance in the default model; the mean is zero unless the
+//! objective names one, [`super::Objective::shape_mean`]).
 
 use crate::model::{BodyModel, PosePrior};
 
-/// The weighted prior energies `(lambda_prior E_prior, lambda_shape |beta|^2)`.
+/// `beta - mean` for the shape prior (`mean` zero when `None`; components past its end count
+/// as zero).
+pub fn shape_offset(beta: &[f64], mean: Option<&[f64]>) -> Vec<f64> {
+    let mean = mean.unwrap_or(&[]);
+    beta.iter()
+        .enumerate()
+        .map(|(k, b)| b - mean.get(k).copied().unwrap_or(0.0))
+        .collect()
+}
+
+/// The weighted prior energies `(lambda_prior E_prior, lambda_shape |beta - mean|^2)`, with
+/// `shape_offset = beta - mean`.
 pub fn prior_energy(
     prior: &PosePrior,
     theta: &[f64],
-    beta: &[f64],
+    shape_offset: &[f64],
     l_pose: f64,
     l_shape: f64,
 ) -> (f64, f64) {
@@ -17,17 +29,18 @@ pub fn prior_energy(
     } else {
         0.0
     };
-    let shape = l_shape * beta.iter().map(|b| b * b).sum::<f64>();
+    let shape = l_shape * shape_offset.iter().map(|b| b * b).sum::<f64>();
     (pose, shape)
 }
 
 /// Adds the priors' Gauss-Newton blocks over the model's global columns (pose `3j + a`, shape
-/// `3J + k`): `H += l L^T L`, `g += l L^T r` for the pose, `H += l_s I`, `g += l_s beta` for the
-/// shape. `hessian` is `P x P` row-major with `P` the model's global column count.
+/// `3J + k`): `H += l L^T L`, `g += l L^T r` for the pose, `H += l_s I`,
+/// `g += l_s (beta - mean)` for the shape, with `shape_offset = beta - mean`. `hessian` is
+/// `P x P` row-major with `P` the model's global column count.
 pub fn add_prior_blocks(
     model: &BodyModel,
     theta: &[f64],
-    beta: &[f64],
+    shape_offset: &[f64],
     l_pose: f64,
     l_shape: f64,
     hessian: &mut [f64],
@@ -57,7 +70,7 @@ pub fn add_prior_blocks(
         }
     }
     if l_shape > 0.0 {
-        for (k, &b) in beta.iter().enumerate() {
+        for (k, &b) in shape_offset.iter().enumerate() {
             let c = n + k;
             hessian[c * p + c] += l_shape;
             gradient[c] += l_shape * b;

@@ -163,6 +163,7 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
             "template_solver": solver(&o.alignment.template_solver),
             "max_median_distance_mm": o.alignment.max_median_distance * 1e3,
             "check_points": o.alignment.check_points,
+            "shape_inertia": o.alignment.shape_inertia,
         },
         "poses": {"points": o.poses.points, "solver": solver(&o.poses.solver)},
         "pose_guard": {"weight": o.pose_guard.weight, "slack_mm": o.pose_guard.slack * 1e3,

@@ -135,10 +135,10 @@ fn align_frame(
     let scan = FitScan::all_skin(&frame.points).map_err(|e| e.to_string())?;
     let mut first_failure = None;
     if let Some(prev) = previous {
-        let o = &options.alignment;
-        let started = from_previous(model, &scan, prev, options, ws, relay);
+        let plan = Rounds::after(prev, options);
+        let started = from_previous(model, &scan, prev, options, &plan.pull, ws, relay);
         let fitted = started.and_then(|(state, its, start)| {
-            let mut fit = alternate(model, &scan, state, o.rounds, options, ws, relay)?;
+            let mut fit = alternate(model, &scan, state, &plan, options, ws, relay)?;
             fit.iterations += its;
             Ok((fit, start))
         });
@@ -197,12 +197,13 @@ struct Fitted {
 /// [`AlignmentOptions::restart`](super::AlignmentOptions), when that fit does not explain
 /// the scan well, the automatic initialisation's model-only fit competes with it and the lower
 /// energy wins: a local fit from the previous pose misses limbs that moved far between sparse
-/// frames.
+/// frames. `pull` is the shape prior of a frame after the first.
 fn from_previous(
     model: &BodyModel,
     scan: &FitScan,
     previous: &FitState,
     options: &PipelineOptions,
+    pull: &ShapePull,
     ws: &mut Workspace,
     relay: &mut FitRelay,
 ) -> Result<(FitState, usize, AlignmentStart), FitError> {
@@ -213,7 +214,7 @@ fn from_previous(
         pose: previous.pose.clone(),
     };
     let sub = scan.subsample(o.model_only_points);
-    let problem = model_only_problem(model, &sub, options.floor_under(scan), options);
+    let problem = model_only_problem(model, &sub, options.floor_under(scan), options, pull);
     let mut iterations = minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?
         .iterations
         .len();
@@ -276,7 +277,8 @@ fn from_scratch(
     let o = &options.alignment;
     let (mut state, mut iterations) = initialised(model, scan, &InitOptions::default(), ws, relay)?;
     let sub = scan.subsample(o.model_only_points);
-    let problem = model_only_problem(model, &sub, options.floor_under(scan), options);
+    let plan = Rounds::first(options);
+    let problem = model_only_problem(model, &sub, options.floor_under(scan), options, &plan.pull);
     iterations += minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?
         .iterations
         .len();
@@ -284,7 +286,7 @@ fn from_scratch(
         model,
         scan,
         state.with_free_form(model),
-        o.first_rounds,
+        &plan,
         options,
         ws,
         relay,
@@ -312,25 +314,92 @@ fn model_only_problem<'a>(
     sub: &'a FitScan,
     floor: Option<f64>,
     options: &PipelineOptions,
+    pull: &'a ShapePull,
 ) -> Problem<'a> {
     Problem {
         model,
         scan: sub,
-        objective: objective(options, floor),
+        objective: objective(options, floor, pull),
         free: FreeVariables::model_only(model),
         stage: ALIGNMENT_STEP,
     }
 }
 
 /// The single-frame objective (every point skin here) with the pipeline's weights, on the
-/// frame's `floor`.
-fn objective(options: &PipelineOptions, floor: Option<f64>) -> Objective<'static> {
+/// frame's `floor`, with the shape prior of `pull`.
+fn objective<'a>(
+    options: &PipelineOptions,
+    floor: Option<f64>,
+    pull: &'a ShapePull,
+) -> Objective<'a> {
+    let mut weights = options.weights;
+    weights.shape_prior = pull.weight;
     Objective {
-        weights: options.weights,
+        weights,
         scales: options.scales,
         anchor: options.anchor,
         floor,
+        shape_mean: pull.mean.as_deref(),
         ..Objective::default()
+    }
+}
+
+/// How a frame's alternation goes: the first frame (or a re-initialisation) takes
+/// [`AlignmentOptions::first_rounds`](super::AlignmentOptions) rounds with the objective's own
+/// shape prior, a frame after it [`AlignmentOptions::rounds`](super::AlignmentOptions) with the
+/// pull toward the previous frame's shape.
+struct Rounds {
+    count: usize,
+    pull: ShapePull,
+}
+
+impl Rounds {
+    /// The first frame's, or a re-initialised frame's.
+    fn first(options: &PipelineOptions) -> Self {
+        Self {
+            count: options.alignment.first_rounds,
+            pull: ShapePull::none(options),
+        }
+    }
+
+    /// A frame's after `previous`.
+    fn after(previous: &FitState, options: &PipelineOptions) -> Self {
+        Self {
+            count: options.alignment.rounds,
+            pull: ShapePull::toward(&previous.beta, options),
+        }
+    }
+}
+
+/// The alignment's shape prior: the objective's own `l_0 |beta|^2`, plus in a frame after the
+/// first [`AlignmentOptions::shape_inertia`](super::AlignmentOptions) `l_1 |beta - beta_prev|^2`.
+/// Their sum is one prior `(l_0 + l_1) |beta - mean|^2` (up to a constant) with
+/// `mean = l_1 beta_prev / (l_0 + l_1)`.
+struct ShapePull {
+    weight: f64,
+    mean: Option<Vec<f64>>,
+}
+
+impl ShapePull {
+    /// The objective's own prior alone (the first frame, a re-initialisation).
+    fn none(options: &PipelineOptions) -> Self {
+        Self {
+            weight: options.weights.shape_prior,
+            mean: None,
+        }
+    }
+
+    /// The objective's prior and the pull toward `previous` (the previous frame's beta).
+    fn toward(previous: &[f64], options: &PipelineOptions) -> Self {
+        let (own, inertia) = (options.weights.shape_prior, options.alignment.shape_inertia);
+        if inertia.is_nan() || inertia <= 0.0 {
+            return Self::none(options);
+        }
+        let weight = own + inertia;
+        Self {
+            weight,
+            mean: Some(previous.iter().map(|b| inertia * b / weight).collect()),
+        }
     }
 }
 
@@ -343,7 +412,7 @@ fn alternate(
     model: &BodyModel,
     scan: &FitScan,
     mut state: FitState,
-    rounds: usize,
+    plan: &Rounds,
     options: &PipelineOptions,
     ws: &mut Workspace,
     relay: &mut FitRelay,
@@ -361,8 +430,9 @@ fn alternate(
     };
     let mut iterations = 0;
     let mut energies = Energies::default();
-    for round in 0..rounds.max(1) {
-        let last = round + 1 == rounds.max(1);
+    let rounds = plan.count.max(1);
+    for round in 0..rounds {
+        let last = round + 1 == rounds;
         let points = match (&sub, last) {
             (Some(s), false) => s,
             _ => scan,
@@ -379,7 +449,7 @@ fn alternate(
             let problem = Problem {
                 model,
                 scan: points,
-                objective: objective(options, floor),
+                objective: objective(options, floor, &plan.pull),
                 free,
                 stage: ALIGNMENT_STEP,
             };
@@ -448,4 +518,40 @@ fn agreement(
         scan.subsample(count).points(),
         near,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `(l_0 + l_1) |beta - mean|^2` differs from `l_0 |beta|^2 + l_1 |beta - beta_prev|^2` by
+    /// a constant, so both have the same minimiser and gradient.
+    #[test]
+    fn shape_pull_is_the_sum_of_both_priors() {
+        let mut options = PipelineOptions::default();
+        options.weights.shape_prior = 0.2;
+        options.alignment.shape_inertia = 1.5;
+        let previous = [0.4, -1.0, 2.0];
+        let pull = ShapePull::toward(&previous, &options);
+        let combined = |b: &[f64]| {
+            let mean = pull.mean.as_deref().unwrap();
+            pull.weight
+                * b.iter()
+                    .zip(mean)
+                    .map(|(b, m)| (b - m).powi(2))
+                    .sum::<f64>()
+        };
+        let separate = |b: &[f64]| {
+            let own: f64 = b.iter().map(|b| b * b).sum();
+            let inertia: f64 = b.iter().zip(&previous).map(|(b, p)| (b - p).powi(2)).sum();
+            0.2 * own + 1.5 * inertia
+        };
+        let gap = |b: &[f64]| separate(b) - combined(b);
+        assert!((gap(&[0.0, 0.0, 0.0]) - gap(&[1.0, 3.0, -2.0])).abs() < 1e-12);
+        assert!(gap(&[0.0, 0.0, 0.0]) > 0.0);
+        // Without inertia the objective's own prior is left as it is.
+        options.alignment.shape_inertia = 0.0;
+        let own = ShapePull::toward(&previous, &options);
+        assert_eq!((own.weight, own.mean), (0.2, None));
+    }
 }

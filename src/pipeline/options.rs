@@ -121,6 +121,10 @@ impl PipelineOptions {
         if !(self.alignment.max_median_distance > 0.0) {
             return Err("the alignment's acceptance distance must be positive".into());
         }
+        let inertia = self.alignment.shape_inertia;
+        if !(inertia.is_finite() && inertia >= 0.0) {
+            return Err(format!("shape inertia = {inertia} must be finite and >= 0"));
+        }
         Ok(())
     }
 }
@@ -172,6 +176,11 @@ pub struct AlignmentOptions {
     pub max_median_distance: f64,
     /// Scan points used for that check.
     pub check_points: usize,
+    /// Weight of a pull of beta toward the previous frame's in a frame after the first: the
+    /// shape prior `lambda |beta - beta_prev|^2` ([`crate::fit::Objective::shape_mean`]) added
+    /// to the objective's own. Not in the paper: with every point skin, a body under a wide
+    /// skirt grows frame after frame to fill it (0: off).
+    pub shape_inertia: f64,
 }
 
 impl Default for AlignmentOptions {
@@ -202,6 +211,7 @@ impl Default for AlignmentOptions {
             template_solver: limits(3),
             max_median_distance: 0.01,
             check_points: 3000,
+            shape_inertia: 0.0,
         }
     }
 }
@@ -376,5 +386,8 @@ mod tests {
         let mut o = PipelineOptions::default();
         o.floor_margin = Some(f64::INFINITY);
         assert!(o.validate().unwrap_err().contains("floor margin"));
+        let mut o = PipelineOptions::default();
+        o.alignment.shape_inertia = -0.5;
+        assert!(o.validate().unwrap_err().contains("shape inertia"));
     }
 }
