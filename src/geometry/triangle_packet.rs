@@ -67,70 +67,88 @@ fn sub(x: V3x4, y: V3x4) -> V3x4 {
     [x[0] - y[0], x[1] - y[1], x[2] - y[2]]
 }
 
-fn recip_or_zero(x: f32) -> f32 {
-    if x > 0.0 {
-        1.0 / x
-    } else {
-        0.0
-    }
+/// Lane-wise `x x y`, as `Vec3::cross` computes it.
+fn cross(x: V3x4, y: V3x4) -> V3x4 {
+    [
+        x[1] * y[2] - y[1] * x[2],
+        x[2] * y[0] - y[2] * x[0],
+        x[0] * y[1] - y[0] * x[1],
+    ]
+}
+
+/// Lane-wise `1 / x`, 0 where `x` is not positive (or NaN).
+fn recip_or_zero(x: Vec4) -> Vec4 {
+    Vec4::select(x.cmpgt(Vec4::ZERO), Vec4::ONE / x, Vec4::ZERO)
 }
 
 impl TrianglePacket {
     /// Packs up to four triangles (more are ignored; none gives an all-unused packet).
+    /// Lane-parallel: every lane computes what a scalar pass would, operation for operation.
     pub(super) fn new(triangles: &[[DVec3; 3]]) -> Self {
-        let zero = [[0.0f32; 4]; 3];
-        let (mut a_, mut ab_, mut ac_, mut bc_, mut n_) = (zero, zero, zero, zero, zero);
-        let (mut in_ab, mut in_bc, mut in_ca, mut inv_len2) = (zero, zero, zero, zero);
-        let mut inv_nn = [0.0f32; 4];
-        let mut unused = [f32::INFINITY; 4];
-        let (mut sliver, mut flat) = ([false; 4], [false; 4]);
+        let Some(first) = triangles.first() else {
+            return Self::unused();
+        };
+        let used = triangles.len().min(4);
+        let mut corners = [[[0.0f32; 4]; 3]; 3];
         for lane in 0..4 {
-            let Some(&[a, b, c]) = triangles.get(lane).or(triangles.first()) else {
-                break;
-            };
-            let (a, b, c) = (a.as_vec3(), b.as_vec3(), c.as_vec3());
-            let (ab, ac, bc) = (b - a, c - a, c - b);
-            let n = ab.cross(ac);
-            set(&mut a_, lane, a);
-            set(&mut ab_, lane, ab);
-            set(&mut ac_, lane, ac);
-            set(&mut bc_, lane, bc);
-            for (k, e) in [ab, ac, bc].iter().enumerate() {
-                inv_len2[k][lane] = recip_or_zero(e.length_squared());
-            }
-            set(&mut n_, lane, n);
-            let nn = n.length_squared();
-            inv_nn[lane] = recip_or_zero(nn);
-            set(&mut in_ab, lane, n.cross(ab));
-            set(&mut in_bc, lane, n.cross(bc));
-            set(&mut in_ca, lane, ac.cross(n));
-            flat[lane] = nn.is_nan() || nn <= 0.0;
-            if lane < triangles.len() {
-                unused[lane] = 0.0;
-                // sin^2 of the corner angle below 1e-4: the f32 normal is too inaccurate.
-                let sin2_floor = 1e-4 * ab.length_squared() * ac.length_squared();
-                sliver[lane] = nn.is_nan() || nn <= sin2_floor;
+            let triangle = triangles.get(lane).unwrap_or(first);
+            for (corner, p) in corners.iter_mut().zip(triangle) {
+                set(corner, lane, p.as_vec3());
             }
         }
+        let [a, b, c] = corners.map(|c| load(&c));
+        let (ab, ac, bc) = (sub(b, a), sub(c, a), sub(c, b));
+        let n = cross(ab, ac);
+        let nn = dot(n, n);
+        let (ab2, ac2) = (dot(ab, ab), dot(ac, ac));
+        let lanes = Vec4::new(0.0, 1.0, 2.0, 3.0);
+        let is_used = lanes.cmplt(Vec4::splat(used as f32));
+        // sin^2 of the corner angle below 1e-4: the f32 normal is too inaccurate.
+        let sin2_floor = Vec4::splat(1e-4) * ab2 * ac2;
         let (disc_centre, disc_axis, disc_radius, disc_half_height) = bounding_disc(triangles);
         Self {
             disc_centre,
             disc_axis,
             disc_radius,
             disc_half_height,
-            a: load(&a_),
-            ab: load(&ab_),
-            ac: load(&ac_),
-            bc: load(&bc_),
-            inv_len2: load(&inv_len2),
-            n: load(&n_),
-            inv_nn: Vec4::from_array(inv_nn),
-            in_ab: load(&in_ab),
-            in_bc: load(&in_bc),
-            in_ca: load(&in_ca),
-            unused: Vec4::from_array(unused),
-            sliver: BVec4A::from_array(sliver),
-            flat: BVec4A::from_array(flat),
+            a,
+            ab,
+            ac,
+            bc,
+            inv_len2: [ab2, ac2, dot(bc, bc)].map(recip_or_zero),
+            n,
+            inv_nn: recip_or_zero(nn),
+            in_ab: cross(n, ab),
+            in_bc: cross(n, bc),
+            in_ca: cross(ac, n),
+            unused: Vec4::select(is_used, Vec4::ZERO, Vec4::INFINITY),
+            sliver: is_used & !nn.cmpgt(sin2_floor),
+            flat: !nn.cmpgt(Vec4::ZERO),
+        }
+    }
+
+    /// A packet with no triangle: every lane unused.
+    fn unused() -> Self {
+        let zero = [Vec4::ZERO; 3];
+        let (disc_centre, disc_axis, disc_radius, disc_half_height) = bounding_disc(&[]);
+        Self {
+            disc_centre,
+            disc_axis,
+            disc_radius,
+            disc_half_height,
+            a: zero,
+            ab: zero,
+            ac: zero,
+            bc: zero,
+            inv_len2: [Vec4::ZERO; 3],
+            n: zero,
+            inv_nn: Vec4::ZERO,
+            in_ab: zero,
+            in_bc: zero,
+            in_ca: zero,
+            unused: Vec4::INFINITY,
+            sliver: BVec4A::FALSE,
+            flat: BVec4A::FALSE,
         }
     }
 
