@@ -11,7 +11,8 @@
 //! [--points P] [--threads N] [--seed S] [--no-single] [--keep-floor]
 //! [--restart never|poor|always] [--pose-guard off|all-cloth|always] [--pose-guard-weight W]
 //! [--pose-guard-slack METRES] [--alignment-rounds N]
-//! [--restart-facings N] [--model-only-points N] [--shape-inertia W] [--json PATH]`
+//! [--restart-facings N] [--model-only-points N] [--model-only-iterations N]
+//! [--shape-inertia W] [--json PATH]`
 //! Defaults: every outfit and motion, 30 frames of 150,000 points, one thread. `--quick`:
 //! soccer and shortlong, hips, 8 frames of 30,000 points. `--keep-floor`: fit the scans' floor
 //! points (as cloth) instead of dropping them. `--restart`: when a frame's alignment also starts
@@ -56,6 +57,7 @@ struct Args {
     alignment_rounds: Option<usize>,
     restart_facings: Option<usize>,
     shape_inertia: Option<f64>,
+    model_only_iterations: Option<usize>,
     model_only_points: Option<usize>,
     json: std::path::PathBuf,
 }
@@ -78,6 +80,7 @@ fn parse_args() -> Args {
         alignment_rounds: None,
         restart_facings: None,
         shape_inertia: None,
+        model_only_iterations: None,
         model_only_points: None,
         json: std::path::Path::new(&target).join("accuracy.json"),
     };
@@ -108,6 +111,9 @@ fn parse_args() -> Args {
             "--alignment-rounds" => a.alignment_rounds = Some(value().parse().expect("N")),
             "--restart-facings" => a.restart_facings = Some(value().parse().expect("N")),
             "--shape-inertia" => a.shape_inertia = Some(value().parse().expect("W")),
+            "--model-only-iterations" => {
+                a.model_only_iterations = Some(value().parse().expect("N"))
+            }
             "--model-only-points" => a.model_only_points = Some(value().parse().expect("N")),
             "--json" => a.json = value().into(),
             other => panic!("unknown argument {other}"),
@@ -235,6 +241,9 @@ fn run_pipeline(
     if let Some(w) = args.shape_inertia {
         options.alignment.shape_inertia = w;
     }
+    if let Some(n) = args.model_only_iterations {
+        options.alignment.model_only_solver.max_iterations = n;
+    }
     if let Some(n) = args.model_only_points {
         options.alignment.model_only_points = n;
     }
@@ -337,6 +346,7 @@ fn main() {
         "pose_guard_weight": args.pose_guard_weight, "pose_guard_slack": args.pose_guard_slack,
         "alignment_rounds": args.alignment_rounds, "restart_facings": args.restart_facings,
         "shape_inertia": args.shape_inertia,
+        "model_only_iterations": args.model_only_iterations,
         "model_only_points": args.model_only_points,
         "rows": rows, "table": table,
         "wall_s": started.elapsed().as_secs_f64(),
