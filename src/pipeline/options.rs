@@ -193,10 +193,12 @@ impl Default for AlignmentOptions {
         // Speed (150k-point frames, one core, 4 frames x 4 sequences): 2 rounds instead of 3,
         // 10k model-only points instead of 20k and one restart facing instead of 4 took a
         // frame after the first from 2.5 s to 1.6-1.8 s, the errors within 0.15 mm
-        // (`docs/pipeline.md`).
+        // (`docs/pipeline.md`). 7 model-only iterations instead of 15 (the restart's fit, which
+        // wins on most frames, converges in 4): errors within -0.09 / +0.05 mm on six 20-frame
+        // sequences of 40k points, about 0.2 s less per frame.
         Self {
             model_only_points: 10_000,
-            model_only_solver: limits(15),
+            model_only_solver: limits(7),
             subsample: 20_000,
             rounds: 2,
             alternate: true,
