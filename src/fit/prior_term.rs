@@ -5,22 +5,18 @@
 
 use crate::model::{BodyModel, PosePrior};
 
-/// `beta - mean` for the shape prior (`mean` zero when `None`; components past its end count
-/// as zero).
-pub fn shape_offset(beta: &[f64], mean: Option<&[f64]>) -> Vec<f64> {
-    let mean = mean.unwrap_or(&[]);
-    beta.iter()
-        .enumerate()
-        .map(|(k, b)| b - mean.get(k).copied().unwrap_or(0.0))
-        .collect()
+/// Component `k` of `beta - mean` (`mean` zero when `None`, and past its end).
+fn shape_offset(beta: &[f64], mean: Option<&[f64]>, k: usize) -> f64 {
+    beta[k] - mean.and_then(|m| m.get(k)).copied().unwrap_or(0.0)
 }
 
-/// The weighted prior energies `(lambda_prior E_prior, lambda_shape |beta - mean|^2)`, with
-/// `shape_offset = beta - mean`.
+/// The weighted prior energies `(lambda_prior E_prior, lambda_shape |beta - mean|^2)`
+/// (`shape_mean`: [`super::Objective::shape_mean`]).
 pub fn prior_energy(
     prior: &PosePrior,
     theta: &[f64],
-    shape_offset: &[f64],
+    beta: &[f64],
+    shape_mean: Option<&[f64]>,
     l_pose: f64,
     l_shape: f64,
 ) -> (f64, f64) {
@@ -29,18 +25,23 @@ pub fn prior_energy(
     } else {
         0.0
     };
-    let shape = l_shape * shape_offset.iter().map(|b| b * b).sum::<f64>();
+    let shape = l_shape
+        * (0..beta.len())
+            .map(|k| shape_offset(beta, shape_mean, k).powi(2))
+            .sum::<f64>();
     (pose, shape)
 }
 
 /// Adds the priors' Gauss-Newton blocks over the model's global columns (pose `3j + a`, shape
 /// `3J + k`): `H += l L^T L`, `g += l L^T r` for the pose, `H += l_s I`,
-/// `g += l_s (beta - mean)` for the shape, with `shape_offset = beta - mean`. `hessian` is
-/// `P x P` row-major with `P` the model's global column count.
+/// `g += l_s (beta - mean)` for the shape. `hessian` is `P x P` row-major with `P` the model's
+/// global column count.
+#[allow(clippy::too_many_arguments)]
 pub fn add_prior_blocks(
     model: &BodyModel,
     theta: &[f64],
-    shape_offset: &[f64],
+    beta: &[f64],
+    shape_mean: Option<&[f64]>,
     l_pose: f64,
     l_shape: f64,
     hessian: &mut [f64],
@@ -70,10 +71,10 @@ pub fn add_prior_blocks(
         }
     }
     if l_shape > 0.0 {
-        for (k, &b) in shape_offset.iter().enumerate() {
+        for k in 0..beta.len() {
             let c = n + k;
             hessian[c * p + c] += l_shape;
-            gradient[c] += l_shape * b;
+            gradient[c] += l_shape * shape_offset(beta, shape_mean, k);
         }
     }
 }

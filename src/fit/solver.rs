@@ -15,7 +15,7 @@ use super::error::FitError;
 use super::linear_solver::SparseCholesky;
 use super::normal_equations::NormalEquations;
 use super::objective::{CouplingTarget, Objective};
-use super::prior_term::{add_prior_blocks, prior_energy, shape_offset};
+use super::prior_term::{add_prior_blocks, prior_energy};
 use super::progress::{FitEvent, FitStage, IterationReport, IterationTimings, Progress, Stopwatch};
 use super::scan::FitScan;
 use super::variables::{FitState, FreeVariables};
@@ -219,7 +219,8 @@ impl Workspace {
         (e.prior, e.shape_prior) = prior_energy(
             &model.data().pose_prior,
             &theta,
-            &shape_offset(&state.beta, problem.objective.shape_mean),
+            &state.beta,
+            problem.objective.shape_mean,
             w.prior,
             w.shape_prior,
         );
@@ -266,7 +267,8 @@ impl Workspace {
         add_prior_blocks(
             model,
             &state.pose.to_flat(),
-            &shape_offset(&state.beta, problem.objective.shape_mean),
+            &state.beta,
+            problem.objective.shape_mean,
             w.prior,
             w.shape_prior,
             &mut v.prior_h,
