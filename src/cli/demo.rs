@@ -88,7 +88,7 @@ pub fn run(args: &DemoArgs) -> Result<(), String> {
         up: Choice::Auto,
         frames: FrameSelection::ALL,
         weights: None,
-        shape_inertia: 0.0,
+        shape_inertia: None,
         threads: args.threads,
         json: false,
     })?;

@@ -55,10 +55,10 @@ pub struct FitArgs {
     #[arg(long)]
     pub weights: Option<String>,
     /// Pull of each frame's body shape toward the previous frame's in the cloth alignment
-    /// (0: off). For wide garments (skirts, dresses), where the body otherwise grows frame after
-    /// frame to fill the garment: 0.1.
-    #[arg(long, default_value_t = 0.0)]
-    pub shape_inertia: f64,
+    /// (default 0: off). For wide garments (skirts, dresses), where the body otherwise grows
+    /// frame after frame to fill the garment: 0.1.
+    #[arg(long)]
+    pub shape_inertia: Option<f64>,
     /// Worker threads for independent frames (default: every core).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -261,7 +261,9 @@ pub fn options(args: &FitArgs) -> Result<PipelineOptions, String> {
     if let Some(spec) = &args.weights {
         parse_weight_overrides(spec, &mut o.weights)?;
     }
-    o.alignment.shape_inertia = args.shape_inertia;
+    if let Some(w) = args.shape_inertia {
+        o.alignment.shape_inertia = w;
+    }
     Ok(o)
 }
 
