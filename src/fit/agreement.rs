@@ -51,10 +51,32 @@ impl ScanAgreement {
         points: &[DVec3],
         near: f64,
     ) -> Result<Self, FitError> {
+        Self::measure_with(None, vertices, triangles, points, near)
+    }
+
+    /// [`ScanAgreement::measure`], querying `body` instead of building an index when it holds
+    /// exactly this mesh (a fit's last data pass, `DataPass::surface`, usually does: building
+    /// one costs as much as a few solver iterations on a subsample).
+    pub fn measure_with(
+        body: Option<&SurfaceIndex>,
+        vertices: &[DVec3],
+        triangles: &[[u32; 3]],
+        points: &[DVec3],
+        near: f64,
+    ) -> Result<Self, FitError> {
         if points.is_empty() {
             return Err(FitError::EmptyScan);
         }
-        let index = SurfaceIndex::new(TriMesh::new(vertices.to_vec(), triangles.to_vec())?)?;
+        let built;
+        let index = match body
+            .filter(|b| b.mesh().positions() == vertices && b.mesh().triangles() == triangles)
+        {
+            Some(b) => b,
+            None => {
+                built = SurfaceIndex::new(TriMesh::new(vertices.to_vec(), triangles.to_vec())?)?;
+                &built
+            }
+        };
         let mut closest = vec![None; points.len()];
         index.closest_points(points, &mut closest);
         let mut d: Vec<f64> = closest
@@ -135,5 +157,22 @@ mod tests {
         let why = c.check(&limits, "the body").unwrap_err();
         assert!(why.contains("outside the scan"), "{why}");
         assert!(ScanAgreement::measure(v, t, &[], 0.05).is_err());
+    }
+
+    #[test]
+    fn a_given_index_is_queried_only_when_it_holds_the_body() {
+        let sphere = icosphere(3, 0.3);
+        let (v, t) = (sphere.positions(), sphere.triangles());
+        let scan: Vec<DVec3> = v.iter().map(|p| *p * 1.05).collect();
+        let own = ScanAgreement::measure(v, t, &scan, 0.05).unwrap();
+        let same = SurfaceIndex::new(sphere.clone()).unwrap();
+        let reused = ScanAgreement::measure_with(Some(&same), v, t, &scan, 0.05).unwrap();
+        assert_eq!(reused, own);
+        // An index of another body (here a larger sphere) is not used for this one.
+        let other = SurfaceIndex::new(icosphere(3, 0.35)).unwrap();
+        let checked = ScanAgreement::measure_with(Some(&other), v, t, &scan, 0.05).unwrap();
+        assert_eq!(checked, own);
+        let wrong = ScanAgreement::measure(other.mesh().positions(), t, &scan, 0.05).unwrap();
+        assert!(wrong.median_distance > own.median_distance + 0.01, "{wrong:?}");
     }
 }

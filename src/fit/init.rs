@@ -358,7 +358,8 @@ pub fn initialise(
         .push(minimize(&problem, &mut state, &solver, ws, progress)?);
 
     // Does the body explain the scan, and does the scan cover the body?
-    let agreement = ScanAgreement::measure(
+    let agreement = ScanAgreement::measure_with(
+        ws.data.surface(),
         &ws.data.posed.vertices,
         &model.data().triangles,
         coarse.points(),

@@ -254,7 +254,8 @@ pub fn fit_from_state(
     } else {
         0.0
     };
-    let agreement = ScanAgreement::measure(
+    let agreement = ScanAgreement::measure_with(
+        ws.data.surface(),
         &ws.data.posed.vertices,
         &model.data().triangles,
         scan.subsample(options.acceptance_points).points(),

@@ -20,6 +20,7 @@ use crate::fit::{
     facing_yaw, initialise, minimize, Energies, FitError, FitScan, FitStage, FitState,
     FreeVariables, InitOptions, Objective, Problem, ScanAgreement, SolverOptions, Workspace,
 };
+use crate::geometry::SurfaceIndex;
 use crate::model::shape::shaped_vertices;
 use crate::model::{BodyModel, PosedBody};
 use glam::DVec3;
@@ -143,7 +144,7 @@ fn align_frame(
             Ok((fit, start))
         });
         match fitted {
-            Ok((fit, start)) => match accept(model, fit, &scan, options) {
+            Ok((fit, start)) => match accept(model, fit, &scan, ws.data.surface(), options) {
                 Ok(mut a) => {
                     a.start = start;
                     a.seconds = clock.elapsed();
@@ -170,7 +171,7 @@ fn align_frame(
             None => e.to_string(),
         },
     })?;
-    let mut a = accept(model, fit, &scan, options)?;
+    let mut a = accept(model, fit, &scan, ws.data.surface(), options)?;
     a.start = if previous.is_some() {
         AlignmentStart::Reinitialised
     } else {
@@ -224,9 +225,16 @@ fn from_previous(
         Restart::WhenPoor(limits) => {
             let posed =
                 PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
-            agreement(model, &posed, scan, o.check_points, limits.near)?
-                .check(limits, "the body")
-                .is_err()
+            agreement(
+                model,
+                &posed,
+                ws.data.surface(),
+                scan,
+                o.check_points,
+                limits.near,
+            )?
+            .check(limits, "the body")
+            .is_err()
         }
     };
     let mut start = AlignmentStart::Previous;
@@ -465,11 +473,13 @@ fn alternate(
     })
 }
 
-/// Checks that the aligned surface explains the scan and packages the result.
+/// Checks that the aligned surface explains the scan (`body`: the last data pass's surface,
+/// queried when it is this body) and packages the result.
 fn accept(
     model: &BodyModel,
     fit: Fitted,
     scan: &FitScan,
+    body: Option<&SurfaceIndex>,
     options: &PipelineOptions,
 ) -> Result<FrameAlignment, String> {
     let Fitted {
@@ -478,7 +488,8 @@ fn accept(
         iterations,
     } = fit;
     let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
-    let median = agreement(model, &posed, scan, options.alignment.check_points, 0.03)
+    let check = options.alignment.check_points;
+    let median = agreement(model, &posed, body, scan, check, 0.03)
         .map_err(|e| e.to_string())?
         .median_distance;
     if !(median <= options.alignment.max_median_distance) {
@@ -504,15 +515,17 @@ fn accept(
 }
 
 /// How well the posed body explains about `count` evenly spread scan points (coverage within
-/// `near` metres).
+/// `near` metres); `body` is the last data pass's surface, queried when it is this body.
 fn agreement(
     model: &BodyModel,
     posed: &[DVec3],
+    body: Option<&SurfaceIndex>,
     scan: &FitScan,
     count: usize,
     near: f64,
 ) -> Result<ScanAgreement, FitError> {
-    ScanAgreement::measure(
+    ScanAgreement::measure_with(
+        body,
         posed,
         &model.data().triangles,
         scan.subsample(count).points(),
