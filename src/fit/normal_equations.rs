@@ -49,8 +49,9 @@ pub struct NormalEquations {
     /// Dense `P x P` global block (row-major, lower part used) and gradient over all columns.
     dense: Vec<f64>,
     dense_gradient: Vec<f64>,
-    /// Per vertex: whether its Jacobian is in `jacobians` (row assembly).
-    touched: Vec<bool>,
+    /// Per vertex: where its Jacobian starts in `jacobians`, in units of `P` columns (row
+    /// assembly), or [`rows::NO_SLOT`].
+    slot_of: Vec<u32>,
 }
 
 impl NormalEquations {
@@ -145,7 +146,7 @@ impl NormalEquations {
             scratch: vec![DVec3::ZERO; p],
             dense: vec![0.0; p * p],
             dense_gradient: vec![0.0; p],
-            touched: Vec::new(),
+            slot_of: Vec::new(),
         }
     }
 

@@ -10,6 +10,9 @@ use crate::fit::vertex_system::ResidualRow;
 use crate::model::{BodyJacobian, BodyModel, JointMask, PosedBody};
 use glam::DVec3;
 
+/// [`NormalEquations::slot_of`] of a vertex no row touches.
+pub(super) const NO_SLOT: u32 = u32::MAX;
+
 impl NormalEquations {
     /// Writes `H` and `g` of a problem without a free template from the data `rows` and the
     /// prior blocks (`prior_hessian`, `prior_gradient` over the global columns).
@@ -31,17 +34,22 @@ impl NormalEquations {
         self.gradient.fill(0.0);
         self.dense.copy_from_slice(prior_hessian);
         self.dense_gradient.copy_from_slice(prior_gradient);
-        // Each touched vertex's Jacobian once.
-        self.jacobians.resize(n * p, DVec3::ZERO);
-        self.touched.clear();
-        self.touched.resize(n, false);
+        // Each touched vertex's Jacobian once, packed in order of first use: rows come in scan
+        // order, so the Jacobians a run of rows reads lie together in memory.
+        self.slot_of.clear();
+        self.slot_of.resize(n, NO_SLOT);
         let jac = BodyJacobian::new(model, posed);
+        let mut used = 0;
         for row in rows {
             for (&v, &c) in row.vertices.iter().zip(&row.coefficients) {
                 let v = v as usize;
-                if c != 0.0 && !self.touched[v] {
-                    self.touched[v] = true;
-                    jac.write_vertex(v, &mut self.jacobians[v * p..(v + 1) * p]);
+                if c != 0.0 && self.slot_of[v] == NO_SLOT {
+                    self.slot_of[v] = used as u32;
+                    if self.jacobians.len() < (used + 1) * p {
+                        self.jacobians.resize((used + 1) * p, DVec3::ZERO);
+                    }
+                    jac.write_vertex(v, &mut self.jacobians[used * p..(used + 1) * p]);
+                    used += 1;
                 }
             }
         }
@@ -70,7 +78,8 @@ impl NormalEquations {
                 if c == 0.0 {
                     continue;
                 }
-                let d = &self.jacobians[v as usize * p..(v as usize + 1) * p];
+                let slot = self.slot_of[v as usize] as usize;
+                let d = &self.jacobians[slot * p..(slot + 1) * p];
                 let n = row.direction * c;
                 for (jq, &col) in j.iter_mut().zip(cols) {
                     *jq += n.dot(d[col as usize]);
