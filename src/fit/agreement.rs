@@ -173,6 +173,9 @@ mod tests {
         let checked = ScanAgreement::measure_with(Some(&other), v, t, &scan, 0.05).unwrap();
         assert_eq!(checked, own);
         let wrong = ScanAgreement::measure(other.mesh().positions(), t, &scan, 0.05).unwrap();
-        assert!(wrong.median_distance > own.median_distance + 0.01, "{wrong:?}");
+        assert!(
+            wrong.median_distance > own.median_distance + 0.01,
+            "{wrong:?}"
+        );
     }
 }
