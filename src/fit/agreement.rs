@@ -129,11 +129,17 @@ mod tests {
     use super::*;
     use crate::geometry::shapes::icosphere;
 
+    /// A 0.3 m sphere and a scan of its vertices scaled by `scale`.
+    fn sphere_and_scan(scale: f64) -> (TriMesh, Vec<DVec3>) {
+        let sphere = icosphere(3, 0.3);
+        let scan = sphere.positions().iter().map(|p| *p * scale).collect();
+        (sphere, scan)
+    }
+
     #[test]
     fn a_body_on_its_scan_agrees_and_a_moved_one_does_not() {
-        let sphere = icosphere(3, 0.3);
+        let (sphere, scan) = sphere_and_scan(1.01);
         let (v, t) = (sphere.positions(), sphere.triangles());
-        let scan: Vec<DVec3> = v.iter().map(|p| *p * 1.01).collect();
         let a = ScanAgreement::measure(v, t, &scan, 0.05).unwrap();
         assert!(a.median_distance < 0.004, "{a:?}");
         assert_eq!((a.scan_coverage, a.body_coverage), (1.0, 1.0));
@@ -161,9 +167,8 @@ mod tests {
 
     #[test]
     fn a_given_index_is_queried_only_when_it_holds_the_body() {
-        let sphere = icosphere(3, 0.3);
+        let (sphere, scan) = sphere_and_scan(1.05);
         let (v, t) = (sphere.positions(), sphere.triangles());
-        let scan: Vec<DVec3> = v.iter().map(|p| *p * 1.05).collect();
         let own = ScanAgreement::measure(v, t, &scan, 0.05).unwrap();
         let same = SurfaceIndex::new(sphere.clone()).unwrap();
         let reused = ScanAgreement::measure_with(Some(&same), v, t, &scan, 0.05).unwrap();

@@ -412,8 +412,8 @@ impl ShapePull {
 }
 
 /// `plan`'s rounds (at least one) of two steps, under its shape prior: theta and translation
-/// with the template fixed, then `T_Est` and beta with the pose fixed; every round but the last on a subsample, the last on every
-/// point. Optimising both at once would let the template slide: the coupling (Eq. 5) sees only
+/// with the template fixed, then `T_Est` and beta with the pose fixed; every round but the last
+/// on a subsample, the last on every point. Optimising both at once would let the template slide: the coupling (Eq. 5) sees only
 /// edges, so a shift of `T_Est` that the pose undoes costs almost nothing in a near-rigid pose,
 /// and templates that drift differently per frame would blur the fusion scan.
 fn alternate(
