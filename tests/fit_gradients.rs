@@ -347,3 +347,77 @@ fn normal_matrix_matches_point_by_point_assembly() {
         .sqrt();
     assert!(diff < 1e-9 * norm, "|H x - J^T W J x| = {diff} of {norm}");
 }
+
+#[test]
+fn point_weights_scale_each_points_terms_and_their_gradient() {
+    let model = default_model();
+    let state = subject(model).with_free_form(model);
+    let scan = scan_near(model, &state, 300, true);
+    let inputs = *scan.source_indices().iter().max().unwrap() as usize + 1;
+    let uneven: Vec<f64> = (0..inputs).map(|i| 0.25 + (i % 4) as f64).collect();
+    let weighted = scan.clone().with_point_weights(&uneven).unwrap();
+    let objective = weights_only(|w| {
+        w.skin = 100.0;
+        w.outside = 100.0;
+        w.fit = 3.0;
+    });
+    let probe: Vec<usize> = (0..model.n_vertices()).step_by(997).collect();
+    check(
+        model,
+        &weighted,
+        objective,
+        FreeVariables::full(model),
+        &state,
+        &probe,
+    );
+    let energies = |scan: &FitScan| {
+        let problem = Problem {
+            model,
+            scan,
+            objective,
+            free: FreeVariables::full(model),
+            stage: FitStage::FreeForm,
+        };
+        Workspace::new().evaluate(&problem, &state).unwrap()
+    };
+    // Every weight doubled: every data term doubles.
+    let doubled: Vec<f64> = uneven.iter().map(|w| 2.0 * w).collect();
+    let (one, two) = (
+        energies(&weighted),
+        energies(&scan.clone().with_point_weights(&doubled).unwrap()),
+    );
+    for (a, b) in [
+        (one.skin, two.skin),
+        (one.outside, two.outside),
+        (one.fit, two.fit),
+    ] {
+        assert!(
+            a > 0.0 && (b - 2.0 * a).abs() <= 1e-12 * b,
+            "{one:?} {two:?}"
+        );
+    }
+    // The cloth points weighted 0: no cloth term is left; the skin term is unchanged.
+    let cloth: Vec<bool> = {
+        let mut by_input = vec![false; inputs];
+        for (&i, &l) in scan.source_indices().iter().zip(scan.labels()) {
+            by_input[i as usize] = l == PointLabel::Cloth;
+        }
+        by_input
+    };
+    let skin_only: Vec<f64> = uneven
+        .iter()
+        .zip(&cloth)
+        .map(|(&w, &c)| if c { 0.0 } else { w })
+        .collect();
+    let e = energies(&scan.clone().with_point_weights(&skin_only).unwrap());
+    assert_eq!((e.outside, e.fit), (0.0, 0.0));
+    assert!((e.skin - one.skin).abs() <= 1e-12 * one.skin);
+    // One weight per input point, each finite and non-negative.
+    assert!(scan
+        .clone()
+        .with_point_weights(&uneven[..inputs - 1])
+        .is_err());
+    let mut negative = uneven.clone();
+    negative[0] = -1.0;
+    assert!(scan.clone().with_point_weights(&negative).is_err());
+}

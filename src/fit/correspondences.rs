@@ -120,15 +120,16 @@ impl DataPass {
         let w = &objective.weights;
         let sc = &objective.scales;
         let scale = objective.normalisation.scale(n, model.n_vertices());
-        let fit = fit_term(w, sc, scale);
         let mut e = Energies::default();
         self.omega.clear();
         self.omega.resize(n, 0.0);
         self.inside_count = 0;
         let (points, labels, g) = (scan.points(), scan.labels(), scan.skin_weights());
+        let area = scan.point_weights();
         for i in 0..n {
             let Some(cp) = &self.closest[i] else { continue };
             let d = cp.distance();
+            let scale = scale * area[i];
             match labels[i] {
                 PointLabel::Skin => {
                     let t = skin_term(w, sc, scale, g[i]);
@@ -139,6 +140,7 @@ impl DataPass {
                     let inside = index.is_inside(points[i], cp);
                     self.inside_count += inside as usize;
                     let o = outside_term(w, scale, inside);
+                    let fit = fit_term(w, sc, scale);
                     e.outside += o.energy(d);
                     e.fit += fit.energy(d);
                     self.omega[i] = o.omega(d) + fit.omega(d);

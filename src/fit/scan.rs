@@ -1,6 +1,7 @@
 //! The scan as the fit sees it: points in the internal frame (metres, +Y up), each labelled skin
-//! or cloth (section 4: S_skin and S_cloth) with its skin weight g (Eq. 3), kept in Morton order
-//! so that consecutive closest-point queries are spatially coherent.
+//! or cloth (section 4: S_skin and S_cloth) with its skin weight g (Eq. 3) and the surface area
+//! it stands for, kept in Morton order so that consecutive closest-point queries are spatially
+//! coherent.
 
 use super::error::FitError;
 use super::floor_plane::{detect_floor, FloorOptions, FloorPlane};
@@ -23,13 +24,16 @@ pub enum PointLabel {
     Cloth,
 }
 
-/// A scan ready for fitting: finite points in metres (+Y up, the model's frame), labels and
-/// per-point skin weights g (1 until [`super::skin_weight`] sets them).
+/// A scan ready for fitting: finite points in metres (+Y up, the model's frame), labels,
+/// per-point skin weights g (1 until [`super::skin_weight`] sets them) and point weights (1
+/// unless set: a scanner samples the surface evenly, a fusion scan does not).
 #[derive(Clone, Debug)]
 pub struct FitScan {
     points: Vec<DVec3>,
     labels: Vec<PointLabel>,
     skin_weights: Vec<f64>,
+    /// Each point's share of the surface (mean about 1), multiplying its data terms.
+    point_weights: Vec<f64>,
     /// For each stored point, its index in the caller's input.
     source: Vec<u32>,
 }
@@ -52,6 +56,7 @@ impl FitScan {
             points: Vec::with_capacity(points.len()),
             labels: Vec::with_capacity(points.len()),
             skin_weights: Vec::with_capacity(points.len()),
+            point_weights: Vec::with_capacity(points.len()),
             source: Vec::with_capacity(points.len()),
         };
         for i in order {
@@ -63,6 +68,7 @@ impl FitScan {
             scan.labels
                 .push(labels.map_or(PointLabel::Cloth, |l| l[i as usize]));
             scan.skin_weights.push(1.0);
+            scan.point_weights.push(1.0);
             scan.source.push(i);
         }
         if scan.points.is_empty() {
@@ -100,6 +106,27 @@ impl FitScan {
     /// The skin weights g(s_i) of Eq. 3, one per point (ignored on cloth points).
     pub fn skin_weights(&self) -> &[f64] {
         &self.skin_weights
+    }
+
+    /// The point weights, one per point: how much surface each point stands for (1 for a
+    /// scanner's evenly spread points), multiplying every data term of the point.
+    pub fn point_weights(&self) -> &[f64] {
+        &self.point_weights
+    }
+
+    /// The scan with point weights given per input point (in the order of the points passed to
+    /// [`FitScan::new`]; each finite and non-negative). Use it where the points do not sample the
+    /// surface evenly, so that the data terms sum over area rather than over points.
+    pub fn with_point_weights(mut self, weights: &[f64]) -> Result<Self, FitError> {
+        if weights.iter().any(|w| !(w.is_finite() && *w >= 0.0))
+            || self.source.iter().any(|&i| i as usize >= weights.len())
+        {
+            return Err(FitError::Invalid(
+                "point weights must be one finite, non-negative value per input point".into(),
+            ));
+        }
+        self.point_weights = self.source.iter().map(|&i| weights[i as usize]).collect();
+        Ok(self)
     }
 
     /// Each point's index in the input given to [`FitScan::new`].
@@ -149,6 +176,7 @@ impl FitScan {
             points: picks.iter().map(|&i| self.points[i]).collect(),
             labels: picks.iter().map(|&i| self.labels[i]).collect(),
             skin_weights: picks.iter().map(|&i| self.skin_weights[i]).collect(),
+            point_weights: picks.iter().map(|&i| self.point_weights[i]).collect(),
             source: picks.iter().map(|&i| self.source[i]).collect(),
         }
     }
@@ -171,6 +199,11 @@ impl FitScan {
             .source
             .iter()
             .map(|&i| self.skin_weights[i as usize])
+            .collect();
+        out.point_weights = out
+            .source
+            .iter()
+            .map(|&i| self.point_weights[i as usize])
             .collect();
         out.source = out
             .source

@@ -79,10 +79,46 @@ impl TriMesh {
     }
 }
 
+/// Each vertex's share of the surface: a third of the area of every triangle touching it (the
+/// barycentric dual area; the shares sum to the mesh's area). Triangles with an index out of
+/// range of `positions` are skipped.
+pub fn vertex_areas(positions: &[DVec3], triangles: &[[u32; 3]]) -> Vec<f64> {
+    let mut areas = vec![0.0; positions.len()];
+    for t in triangles {
+        if t.iter().any(|&i| i as usize >= positions.len()) {
+            continue;
+        }
+        let [a, b, c] = t.map(|i| positions[i as usize]);
+        let third = (b - a).cross(c - a).length() / 6.0;
+        for &i in t {
+            areas[i as usize] += third;
+        }
+    }
+    areas
+}
+
 /// Rejects NaN or infinite positions, naming the first.
 pub(super) fn check_finite(positions: &[DVec3]) -> Result<(), GeometryError> {
     match positions.iter().position(|p| !p.is_finite()) {
         Some(vertex) => Err(GeometryError::NonFiniteVertex { vertex }),
         None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vertex_areas_share_each_triangle_in_thirds() {
+        // A unit square as two triangles, plus a triangle with an index out of range.
+        let p = [DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y];
+        let areas = vertex_areas(&p, &[[0, 1, 2], [0, 2, 3], [0, 1, 9]]);
+        let third = 0.5 / 3.0;
+        let expected = [2.0 * third, third, 2.0 * third, third];
+        for (a, e) in areas.iter().zip(expected) {
+            assert!((a - e).abs() < 1e-15, "{areas:?}");
+        }
+        assert!((areas.iter().sum::<f64>() - 1.0).abs() < 1e-15);
     }
 }

@@ -31,7 +31,7 @@ pub use closest_point_triangle::{closest_point_triangle, TriangleProjection};
 pub use error::GeometryError;
 pub use feature::{Feature, TriangleFeature};
 pub use geodesic::{geodesic_distances, GeodesicMethod};
-pub use mesh::TriMesh;
+pub use mesh::{vertex_areas, TriMesh};
 pub use morton::morton_order;
 pub use nearest::ClosestPoint;
 pub use nearest_vertex::{NearestVertex, VertexIndex};
