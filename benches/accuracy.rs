@@ -57,6 +57,7 @@ struct Args {
     alignment_rounds: Option<usize>,
     restart_facings: Option<usize>,
     shape_inertia: Option<f64>,
+    fusion_fit: Option<f64>,
     model_only_iterations: Option<usize>,
     model_only_points: Option<usize>,
     json: std::path::PathBuf,
@@ -80,6 +81,7 @@ fn parse_args() -> Args {
         alignment_rounds: None,
         restart_facings: None,
         shape_inertia: None,
+        fusion_fit: None,
         model_only_iterations: None,
         model_only_points: None,
         json: std::path::Path::new(&target).join("accuracy.json"),
@@ -111,6 +113,7 @@ fn parse_args() -> Args {
             "--alignment-rounds" => a.alignment_rounds = Some(value().parse().expect("N")),
             "--restart-facings" => a.restart_facings = Some(value().parse().expect("N")),
             "--shape-inertia" => a.shape_inertia = Some(value().parse().expect("W")),
+            "--fusion-fit" => a.fusion_fit = Some(value().parse().expect("W")),
             "--model-only-iterations" => {
                 a.model_only_iterations = Some(value().parse().expect("N"))
             }
@@ -238,6 +241,9 @@ fn run_pipeline(
     if let Some(n) = args.restart_facings {
         options.alignment.restart_facings = n;
     }
+    if let Some(w) = args.fusion_fit {
+        options.fusion.fit_weight = Some(w);
+    }
     if let Some(w) = args.shape_inertia {
         options.alignment.shape_inertia = w;
     }
@@ -346,6 +352,7 @@ fn main() {
         "pose_guard_weight": args.pose_guard_weight, "pose_guard_slack": args.pose_guard_slack,
         "alignment_rounds": args.alignment_rounds, "restart_facings": args.restart_facings,
         "shape_inertia": args.shape_inertia,
+        "fusion_fit": args.fusion_fit,
         "model_only_iterations": args.model_only_iterations,
         "model_only_points": args.model_only_points,
         "rows": rows, "table": table,

@@ -89,6 +89,7 @@ pub fn run(args: &DemoArgs) -> Result<(), String> {
         frames: FrameSelection::ALL,
         weights: None,
         shape_inertia: None,
+        fusion_fit: None,
         threads: args.threads,
         json: false,
     })?;

@@ -59,6 +59,10 @@ pub struct FitArgs {
     /// frame after frame to fill the garment: 0.1.
     #[arg(long)]
     pub shape_inertia: Option<f64>,
+    /// lambda_fit of the fusion shape (Eq. 7; default 1, whatever `--weights` sets for the
+    /// per-frame stages).
+    #[arg(long)]
+    pub fusion_fit: Option<f64>,
     /// Worker threads for independent frames (default: every core).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -263,6 +267,9 @@ pub fn options(args: &FitArgs) -> Result<PipelineOptions, String> {
     }
     if let Some(w) = args.shape_inertia {
         o.alignment.shape_inertia = w;
+    }
+    if let Some(w) = args.fusion_fit {
+        o.fusion.fit_weight = Some(w);
     }
     Ok(o)
 }

@@ -175,6 +175,7 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
             "subsample": o.fusion.subsample, "subsample_solver": solver(&o.fusion.subsample_solver),
             "full_solver": solver(&o.fusion.full_solver),
             "refine_rounds": o.fusion.refine_rounds,
+            "fit_weight": o.fusion.fit_weight.unwrap_or(o.weights.fit),
         },
         "tracking": {
             "coupling_scale": o.tracking.coupling_scale, "free_pose": o.tracking.free_pose,

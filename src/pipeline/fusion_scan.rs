@@ -1,7 +1,12 @@
 //! The fusion scan (section 4.2, Fig. 2c): the union of every frame's unposed cloth alignment
 //! `T_cloth^k` (already in the canonical pose), one point per alignment vertex and frame, with
 //! each vertex's variance across frames (where the cloth moves: for display) and each point's
-//! label from its frame's vertex labels.
+//! label from its frame's vertex labels and a weight for the surface its vertex stands for.
+//!
+//! The model's vertices are far from evenly spread (the default model's face and hands hold
+//! about 60 % of them on a fifth of the surface), so a plain sum over the fusion points, unlike
+//! one over a scanner's points, would let the face and hands outweigh the legs and torso
+//! threefold. Each point is weighted by its vertex's area on the mean template instead.
 //!
 //! Only alignment vertices that the frame's scan observes (a scan point within
 //! [`FusionScanOptions::max_support_distance`]) join the union: where the scan has no data
@@ -9,7 +14,7 @@
 //! which may cut through the body and would carve it away.
 
 use crate::fit::PointLabel;
-use crate::geometry::VertexIndex;
+use crate::geometry::{vertex_areas, VertexIndex};
 use crate::model::normals::vertex_normals;
 use crate::model::unpose::unpose_vertices;
 use crate::model::{BodyModel, Pose, PosedBody, Template};
@@ -79,6 +84,9 @@ pub struct FusionScan {
     pub points: Vec<DVec3>,
     /// Their labels (the alignment vertices' labels of their frame).
     pub labels: Vec<PointLabel>,
+    /// Each point's weight: its vertex's area on the mean unposed template over the mean of
+    /// that area over the points (so the weights average 1; all 1 without triangles).
+    pub point_weights: Vec<f64>,
     /// Each point's alignment vertex.
     pub point_vertex: Vec<u32>,
     /// Each point's frame (position among the fused frames).
@@ -113,9 +121,12 @@ pub fn observed_vertices(
 
 impl FusionScan {
     /// The union of `templates` (each with one point per model vertex) labelled by
-    /// `vertex_labels`, keeping the vertices where `observed` (one mask per template) is true.
+    /// `vertex_labels`, keeping the vertices where `observed` (one mask per template) is true,
+    /// each point weighted by its vertex's area over the templates' shared `triangles` (empty:
+    /// every point weighs 1).
     pub fn new(
         templates: &[&[DVec3]],
+        triangles: &[[u32; 3]],
         vertex_labels: &[Vec<PointLabel>],
         observed: &[Vec<bool>],
     ) -> Result<Self, String> {
@@ -145,9 +156,11 @@ impl FusionScan {
                 *v += (*p - *m).length_squared() / n;
             }
         }
+        let area = vertex_areas(&mean, triangles);
         let mut scan = Self {
             points: Vec::new(),
             labels: Vec::new(),
+            point_weights: Vec::new(),
             point_vertex: Vec::new(),
             point_frame: Vec::new(),
             vertices,
@@ -165,6 +178,19 @@ impl FusionScan {
         if scan.points.is_empty() {
             return Err("no alignment vertex is observed by its scan".into());
         }
+        let total: f64 = scan.point_vertex.iter().map(|&v| area[v as usize]).sum();
+        let mean_area = total / scan.points.len() as f64;
+        scan.point_weights = scan
+            .point_vertex
+            .iter()
+            .map(|&v| {
+                if mean_area > 0.0 && mean_area.is_finite() {
+                    area[v as usize] / mean_area
+                } else {
+                    1.0
+                }
+            })
+            .collect();
         Ok(scan)
     }
 
@@ -204,7 +230,7 @@ impl FusionScan {
             );
         }
         let refs: Vec<&[DVec3]> = templates.iter().map(Vec::as_slice).collect();
-        Self::new(&refs, vertex_labels, &observed)
+        Self::new(&refs, &model.data().triangles, vertex_labels, &observed)
     }
 
     /// Each point's variance (its vertex's).
@@ -228,7 +254,7 @@ mod tests {
             vec![PointLabel::Cloth, PointLabel::Cloth],
         ];
         let all = vec![vec![true; 2]; 2];
-        let f = FusionScan::new(&[&a, &b], &labels, &all).unwrap();
+        let f = FusionScan::new(&[&a, &b], &[], &labels, &all).unwrap();
         assert_eq!(f.points.len(), 4);
         assert_eq!(f.frames, 2);
         assert_eq!(f.labels[0], PointLabel::Skin);
@@ -237,13 +263,38 @@ mod tests {
         let pv: Vec<f64> = f.point_variance().collect();
         assert_eq!(pv[2], pv[0]);
         let some = vec![vec![true, false], vec![false, true]];
-        let g = FusionScan::new(&[&a, &b], &labels, &some).unwrap();
+        let g = FusionScan::new(&[&a, &b], &[], &labels, &some).unwrap();
         assert_eq!(g.points, [a[0], b[1]]);
         assert_eq!((g.point_vertex[1], g.point_frame[1]), (1, 1));
-        assert!(FusionScan::new(&[&a, &b[..1]], &labels, &all).is_err());
-        assert!(FusionScan::new(&[], &[], &[]).is_err());
+        assert!(FusionScan::new(&[&a, &b[..1]], &[], &labels, &all).is_err());
+        assert!(FusionScan::new(&[], &[], &[], &[]).is_err());
         let none = vec![vec![false; 2]; 2];
-        assert!(FusionScan::new(&[&a, &b], &labels, &none).is_err());
+        assert!(FusionScan::new(&[&a, &b], &[], &labels, &none).is_err());
+        // Without triangles every point weighs 1.
+        assert!(f.point_weights.iter().all(|&w| w == 1.0));
+    }
+
+    #[test]
+    fn points_weigh_as_much_surface_as_their_vertex_holds() {
+        // A unit square of two triangles: vertices 0 and 2 touch both, 1 and 3 one each.
+        let square = [DVec3::ZERO, DVec3::X, DVec3::new(1.0, 1.0, 0.0), DVec3::Y];
+        let triangles = [[0, 1, 2], [0, 2, 3]];
+        let labels = vec![vec![PointLabel::Cloth; 4]];
+        let f = FusionScan::new(&[&square], &triangles, &labels, &[vec![true; 4]]).unwrap();
+        let expected = [4.0 / 3.0, 2.0 / 3.0, 4.0 / 3.0, 2.0 / 3.0];
+        for (w, e) in f.point_weights.iter().zip(expected) {
+            assert!((w - e).abs() < 1e-12, "{:?}", f.point_weights);
+        }
+        // The weights average 1 over the points kept.
+        let f = FusionScan::new(
+            &[&square],
+            &triangles,
+            &labels,
+            &[vec![true, true, false, false]],
+        )
+        .unwrap();
+        assert!((f.point_weights.iter().sum::<f64>() - 2.0).abs() < 1e-12);
+        assert!(f.point_weights[0] > f.point_weights[1]);
     }
 
     #[test]

@@ -3,6 +3,10 @@
 //! alignments live in the canonical frame). Cloth points must stay outside the body (E_outside)
 //! and pull it loosely (E_fit); skin points hold it (E_skin, weighted by g of Fig. 3).
 //!
+//! Every fusion point weighs as much as the surface its vertex stands for
+//! ([`FusionScan::point_weights`]), so the sums approximate integrals over the body as a scan's
+//! do, and lambda_fit is [`super::FusionOptions::fit_weight`] (1 by default).
+//!
 //! Steps: beta alone from the alignments' mean shape (a clothed body, so E_outside pushes the
 //! surface in from outside where E_fit alone would barely pull a body that started too thin),
 //! then T_Est and beta on a subsample, then on every fusion point.
@@ -50,14 +54,17 @@ pub fn fit_fusion_shape(
     options: &PipelineOptions,
     relay: &mut FitRelay,
 ) -> Result<FusionShape, FitError> {
-    let mut scan = FitScan::new(&fusion.points, Some(&fusion.labels))?;
+    let o = &options.fusion;
+    let mut scan = FitScan::new(&fusion.points, Some(&fusion.labels))?
+        .with_point_weights(&fusion.point_weights)?;
+    let mut weights = options.weights;
+    weights.fit = o.fit_weight.unwrap_or(weights.fit);
     let objective = Objective {
-        weights: options.weights,
+        weights,
         scales: options.scales,
         anchor: options.anchor,
         ..Objective::default()
     };
-    let o = &options.fusion;
     let mut ws = Workspace::new();
     let mut state = FitState {
         template: None,

@@ -121,6 +121,13 @@ impl PipelineOptions {
         if !(self.alignment.max_median_distance > 0.0) {
             return Err("the alignment's acceptance distance must be positive".into());
         }
+        if let Some(w) = self
+            .fusion
+            .fit_weight
+            .filter(|w| !(w.is_finite() && *w >= 0.0))
+        {
+            return Err(format!("fusion fit weight = {w} must be finite and >= 0"));
+        }
         let inertia = self.alignment.shape_inertia;
         if !(inertia.is_finite() && inertia >= 0.0) {
             return Err(format!("shape inertia = {inertia} must be finite and >= 0"));
@@ -258,6 +265,11 @@ pub struct FusionOptions {
     /// Eq. 8), the alignments unposed again with those poses and `T_Fu`'s beta, and Eq. 7
     /// solved again from the last fusion shape (0: the model-only poses only).
     pub refine_rounds: usize,
+    /// lambda_fit of Eq. 7 (`None`: the per-frame `weights.fit`). 1 by default, the paper's
+    /// value for wide clothing: the fusion scan's points are weighted by area, which gives
+    /// the loose cloth of the torso and legs more weight than the model's dense face and hands
+    /// had, and with lambda_fit 3 it swells the body towards it (`docs/pipeline.md`).
+    pub fit_weight: Option<f64>,
 }
 
 impl Default for FusionOptions {
@@ -280,6 +292,7 @@ impl Default for FusionOptions {
                 ..SolverOptions::default()
             },
             refine_rounds: 1,
+            fit_weight: Some(1.0),
         }
     }
 }
@@ -391,5 +404,10 @@ mod tests {
         let mut o = PipelineOptions::default();
         o.alignment.shape_inertia = -0.5;
         assert!(o.validate().unwrap_err().contains("shape inertia"));
+        let mut o = PipelineOptions::default();
+        o.fusion.fit_weight = Some(f64::NAN);
+        assert!(o.validate().unwrap_err().contains("fusion fit weight"));
+        o.fusion.fit_weight = None;
+        assert!(o.validate().is_ok());
     }
 }
