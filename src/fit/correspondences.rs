@@ -125,11 +125,11 @@ impl DataPass {
         self.omega.resize(n, 0.0);
         self.inside_count = 0;
         let (points, labels, g) = (scan.points(), scan.labels(), scan.skin_weights());
-        let area = scan.point_weights();
+        let point_weight = scan.point_weights();
         for i in 0..n {
             let Some(cp) = &self.closest[i] else { continue };
             let d = cp.distance();
-            let scale = scale * area[i];
+            let scale = scale * point_weight[i];
             match labels[i] {
                 PointLabel::Skin => {
                     let t = skin_term(w, sc, scale, g[i]);

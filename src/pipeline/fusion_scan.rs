@@ -84,9 +84,6 @@ pub struct FusionScan {
     pub points: Vec<DVec3>,
     /// Their labels (the alignment vertices' labels of their frame).
     pub labels: Vec<PointLabel>,
-    /// Each point's weight: its vertex's area on the mean unposed template over the mean of
-    /// that area over the points (so the weights average 1; all 1 without triangles).
-    pub point_weights: Vec<f64>,
     /// Each point's alignment vertex.
     pub point_vertex: Vec<u32>,
     /// Each point's frame (position among the fused frames).
@@ -98,6 +95,10 @@ pub struct FusionScan {
     /// Per model vertex, the variance of its canonical position over the frames (m^2: the mean
     /// squared distance to its mean position; every frame counts).
     pub vertex_variance: Vec<f64>,
+    /// Per model vertex, the weight of its points: its area on the mean unposed template over
+    /// that area's mean over the points (so the points' weights average 1; all 1 without
+    /// triangles).
+    pub vertex_weight: Vec<f64>,
 }
 
 /// Per vertex of a posed alignment, whether a scan point lies within `max_distance`.
@@ -156,16 +157,15 @@ impl FusionScan {
                 *v += (*p - *m).length_squared() / n;
             }
         }
-        let area = vertex_areas(&mean, triangles);
         let mut scan = Self {
             points: Vec::new(),
             labels: Vec::new(),
-            point_weights: Vec::new(),
             point_vertex: Vec::new(),
             point_frame: Vec::new(),
             vertices,
             frames: templates.len(),
             vertex_variance,
+            vertex_weight: vec![1.0; vertices],
         };
         for (k, t) in templates.iter().enumerate() {
             for v in (0..vertices).filter(|&v| observed[k][v]) {
@@ -178,19 +178,12 @@ impl FusionScan {
         if scan.points.is_empty() {
             return Err("no alignment vertex is observed by its scan".into());
         }
+        let area = vertex_areas(&mean, triangles);
         let total: f64 = scan.point_vertex.iter().map(|&v| area[v as usize]).sum();
         let mean_area = total / scan.points.len() as f64;
-        scan.point_weights = scan
-            .point_vertex
-            .iter()
-            .map(|&v| {
-                if mean_area > 0.0 && mean_area.is_finite() {
-                    area[v as usize] / mean_area
-                } else {
-                    1.0
-                }
-            })
-            .collect();
+        if mean_area > 0.0 && mean_area.is_finite() {
+            scan.vertex_weight = area.iter().map(|a| a / mean_area).collect();
+        }
         Ok(scan)
     }
 
@@ -239,6 +232,13 @@ impl FusionScan {
             .iter()
             .map(|&v| self.vertex_variance[v as usize])
     }
+
+    /// Each point's weight (its vertex's), for [`crate::fit::FitScan::with_point_weights`].
+    pub fn point_weights(&self) -> impl Iterator<Item = f64> + '_ {
+        self.point_vertex
+            .iter()
+            .map(|&v| self.vertex_weight[v as usize])
+    }
 }
 
 #[cfg(test)]
@@ -271,7 +271,7 @@ mod tests {
         let none = vec![vec![false; 2]; 2];
         assert!(FusionScan::new(&[&a, &b], &[], &labels, &none).is_err());
         // Without triangles every point weighs 1.
-        assert!(f.point_weights.iter().all(|&w| w == 1.0));
+        assert!(f.point_weights().all(|w| w == 1.0));
     }
 
     #[test]
@@ -282,8 +282,9 @@ mod tests {
         let labels = vec![vec![PointLabel::Cloth; 4]];
         let f = FusionScan::new(&[&square], &triangles, &labels, &[vec![true; 4]]).unwrap();
         let expected = [4.0 / 3.0, 2.0 / 3.0, 4.0 / 3.0, 2.0 / 3.0];
-        for (w, e) in f.point_weights.iter().zip(expected) {
-            assert!((w - e).abs() < 1e-12, "{:?}", f.point_weights);
+        let weights: Vec<f64> = f.point_weights().collect();
+        for (w, e) in weights.iter().zip(expected) {
+            assert!((w - e).abs() < 1e-12, "{weights:?}");
         }
         // The weights average 1 over the points kept.
         let f = FusionScan::new(
@@ -293,8 +294,9 @@ mod tests {
             &[vec![true, true, false, false]],
         )
         .unwrap();
-        assert!((f.point_weights.iter().sum::<f64>() - 2.0).abs() < 1e-12);
-        assert!(f.point_weights[0] > f.point_weights[1]);
+        let weights: Vec<f64> = f.point_weights().collect();
+        assert!((weights.iter().sum::<f64>() - 2.0).abs() < 1e-12);
+        assert!(weights[0] > weights[1]);
     }
 
     #[test]

@@ -4,7 +4,7 @@
 //! and pull it loosely (E_fit); skin points hold it (E_skin, weighted by g of Fig. 3).
 //!
 //! Every fusion point weighs as much as the surface its vertex stands for
-//! ([`FusionScan::point_weights`]), so the sums approximate integrals over the body as a scan's
+//! ([`FusionScan::vertex_weight`]), so the sums approximate integrals over the body as a scan's
 //! do, and lambda_fit is [`super::FusionOptions::fit_weight`] (1 by default).
 //!
 //! Steps: beta alone from the alignments' mean shape (a clothed body, so E_outside pushes the
@@ -56,7 +56,7 @@ pub fn fit_fusion_shape(
 ) -> Result<FusionShape, FitError> {
     let o = &options.fusion;
     let mut scan = FitScan::new(&fusion.points, Some(&fusion.labels))?
-        .with_point_weights(&fusion.point_weights)?;
+        .with_point_weights(&fusion.point_weights().collect::<Vec<f64>>())?;
     let mut weights = options.weights;
     weights.fit = o.fit_weight.unwrap_or(weights.fit);
     let objective = Objective {
