@@ -9,7 +9,7 @@
 //!
 //! `cargo bench --bench accuracy -- [--quick] [--outfits a,b] [--motions a,b] [--frames N]
 //! [--points P] [--threads N] [--seed S] [--no-single] [--keep-floor]
-//! [--restart never|poor|always] [--pose-guard off|all-cloth|always] [--pose-guard-weight W]
+//! [--restart never|poor|always] [--no-recovery] [--pose-guard off|all-cloth|always] [--pose-guard-weight W]
 //! [--pose-guard-slack METRES] [--alignment-rounds N]
 //! [--restart-facings N] [--model-only-points N] [--model-only-iterations N]
 //! [--shape-inertia W] [--json PATH]`
@@ -18,7 +18,8 @@
 //! points (as cloth) instead of dropping them. `--restart`: when a frame's alignment also starts
 //! from the automatic initialisation (`AlignmentOptions::restart`; default `always`; `poor`:
 //! only when the start from the previous pose leaves under 95 % within 30 mm or a median over
-//! 6 mm). `--pose-guard`: where the pose steps are kept on the scan (`PipelineOptions::pose_guard`;
+//! 6 mm). `--no-recovery`: no pose-only start after a large pose change
+//! (`AlignmentOptions::recovery`). `--pose-guard`: where the pose steps are kept on the scan (`PipelineOptions::pose_guard`;
 //! default `all-cloth`: in steps without skin points). The table goes to stdout, the JSON to
 //! `$CARGO_TARGET_DIR/accuracy.json` (or `target/`).
 
@@ -51,6 +52,7 @@ struct Args {
     single: bool,
     keep_floor: bool,
     restart: Option<String>,
+    recovery: bool,
     pose_guard: Option<String>,
     pose_guard_weight: Option<f64>,
     pose_guard_slack: Option<f64>,
@@ -75,6 +77,7 @@ fn parse_args() -> Args {
         single: true,
         keep_floor: false,
         restart: None,
+        recovery: true,
         pose_guard: None,
         pose_guard_weight: None,
         pose_guard_slack: None,
@@ -107,6 +110,7 @@ fn parse_args() -> Args {
             "--no-single" => a.single = false,
             "--keep-floor" => a.keep_floor = true,
             "--restart" => a.restart = Some(value()),
+            "--no-recovery" => a.recovery = false,
             "--pose-guard" => a.pose_guard = Some(value()),
             "--pose-guard-weight" => a.pose_guard_weight = Some(value().parse().expect("W")),
             "--pose-guard-slack" => a.pose_guard_slack = Some(value().parse().expect("metres")),
@@ -222,6 +226,9 @@ fn run_pipeline(
             })
         }
         Some(other) => panic!("--restart never|poor|always, not {other}"),
+    }
+    if !args.recovery {
+        options.alignment.recovery = None;
     }
     match args.pose_guard.as_deref() {
         None | Some("all-cloth") => {}
@@ -348,7 +355,8 @@ fn main() {
     let report = json!({
         "benchmark": "bodyfuse accuracy (synthetic sequences, paper section 6.2 metric)",
         "frames": args.frames, "points": args.points, "threads": args.threads, "seed": args.seed,
-        "keep_floor": args.keep_floor, "restart": args.restart, "pose_guard": args.pose_guard,
+        "keep_floor": args.keep_floor, "restart": args.restart, "recovery": args.recovery,
+        "pose_guard": args.pose_guard,
         "pose_guard_weight": args.pose_guard_weight, "pose_guard_slack": args.pose_guard_slack,
         "alignment_rounds": args.alignment_rounds, "restart_facings": args.restart_facings,
         "shape_inertia": args.shape_inertia,

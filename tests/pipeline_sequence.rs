@@ -7,9 +7,10 @@ mod pipeline_common;
 
 use bodyfuse::model::default_model::default_model;
 use bodyfuse::pipeline::{
-    fit_sequence, FrameSelection, FrameStatus, NoPipelineProgress, PipelineOptions, ScanSequence,
-    SequenceResult,
+    fit_sequence, AlignmentStart, FrameSelection, FrameStatus, NoPipelineProgress, PipelineOptions,
+    Recovery, ScanSequence, SequenceResult,
 };
+use bodyfuse::synth::SynthConfig;
 use pipeline_common::*;
 use std::sync::OnceLock;
 
@@ -92,6 +93,39 @@ fn the_same_input_gives_the_same_result() {
     for (fa, fb) in a.frames.iter().zip(&b.frames) {
         assert_eq!(fa.body(), fb.body(), "{}", fa.stem);
     }
+}
+
+/// Two frames of a sparse squat (12 frames over the whole motion): between them the hips bend
+/// from 42 to 94 degrees. The model-only fits from the previous pose and from the automatic
+/// initialisation both end in a wrong body whose shape leaves the shape space; the recovery
+/// (the pose alone, the shape held) finds the squat.
+#[test]
+fn a_large_pose_change_between_sparse_frames_is_recovered() {
+    let model = default_model();
+    let config = SynthConfig {
+        subject: "female-petite".into(),
+        seed: 4,
+        ..SynthConfig::scanned("soccer", "atu_squat", 12, POINTS)
+    };
+    let truth = synthetic_frames(model, config, 7..9);
+    let fit = |recovery| {
+        let mut options = PipelineOptions::default();
+        options.alignment.recovery = recovery;
+        let r = fit_sequence(model, truth.sequence(), &options, &mut NoPipelineProgress).unwrap();
+        let squat = &r.frames[1];
+        let error = error_mm(model, squat.body().expect("fitted"), &truth.frames[1].body);
+        let start = squat.alignment.as_ref().expect("aligned").start;
+        (start, error)
+    };
+    let (start, recovered) = fit(Some(Recovery::default()));
+    let (plain_start, plain) = fit(None);
+    eprintln!("squat frame: {recovered:.2} mm ({start:?}), without the recovery {plain:.2} mm ({plain_start:?})");
+    assert_eq!(start, AlignmentStart::Recovered);
+    assert!(recovered < 5.0, "with the recovery {recovered:.2} mm");
+    assert!(
+        plain > 3.0 * recovered,
+        "without {plain:.2} mm, with {recovered:.2} mm"
+    );
 }
 
 #[test]

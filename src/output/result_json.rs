@@ -99,6 +99,7 @@ fn frame(model: &BodyModel, r: &SequenceResult, f: &FrameResult) -> Value {
         v["alignment_file"] = json!(format!("frames/{}.alignment.ply", f.stem));
         v["alignment"] = json!({
             "start": a.start.name(),
+            "start_energy": a.start_energy,
             "median_distance_mm": a.median_distance * 1e3,
             "energies": energies(&a.energies),
             "iterations": a.iterations,

@@ -6,14 +6,18 @@
 //! optimised in alternation (see [`alternate`]) so that every frame's template stays anchored to
 //! the model's joints and the fusion scan is sharp.
 //!
-//! Recovery: a frame whose fit fails or does not explain its scan (median point distance over
+//! A frame whose start explains its scan much worse than the previous frame's start did (a
+//! large pose change between sparse frames) also tries a pose-only start with the shape held
+//! ([`Recovery`](super::Recovery)).
+//!
+//! Recovery from failure: a frame whose fit fails or does not explain its scan (median point distance over
 //! [`AlignmentOptions::max_median_distance`](super::AlignmentOptions)) is fitted again from the
 //! automatic initialisation; if that fails too it is skipped with a warning and the next frame
 //! starts from the last good one, so one bad frame cannot poison the rest.
 
 use super::error::PipelineError;
 use super::input::InputFrame;
-use super::options::{PipelineOptions, Restart};
+use super::options::{PipelineOptions, Recovery, Restart};
 use super::progress::{EventSink, FitRelay, PipelineEvent, PipelineStage};
 use crate::fit::progress::Stopwatch;
 use crate::fit::{
@@ -38,6 +42,9 @@ pub enum AlignmentStart {
     /// From the automatic initialisation's model-only fit, which won over the one from the
     /// previous frame ([`Restart`]).
     Restarted,
+    /// From a pose-only fit from the previous frame's pose with its shape held ([`Recovery`]),
+    /// which won over the other starts.
+    Recovered,
     /// From the automatic initialisation after the start from the previous frame failed.
     Reinitialised,
 }
@@ -50,6 +57,7 @@ impl AlignmentStart {
             AlignmentStart::Previous => "previous",
             AlignmentStart::PreviousOverRestart => "previous (over a restart)",
             AlignmentStart::Restarted => "restarted",
+            AlignmentStart::Recovered => "recovered",
             AlignmentStart::Reinitialised => "reinitialised",
         }
     }
@@ -68,6 +76,9 @@ pub struct FrameAlignment {
     pub median_distance: f64,
     /// How it was started.
     pub start: AlignmentStart,
+    /// Energy of the model-only fit that started it (the alignment's objective on its
+    /// subsample): what the next frame's start is compared with ([`Recovery`]).
+    pub start_energy: f64,
     /// Solver iterations over all its steps.
     pub iterations: usize,
     /// Seconds it took.
@@ -86,8 +97,8 @@ pub fn align_sequence(
     sink: &mut EventSink,
 ) -> Result<Vec<Result<FrameAlignment, String>>, PipelineError> {
     let mut ws = Workspace::new();
-    let mut last: Option<FitState> = None;
-    let mut out = Vec::with_capacity(frames.len());
+    let mut out: Vec<Result<FrameAlignment, String>> = Vec::with_capacity(frames.len());
+    let mut last: Option<usize> = None;
     for (k, frame) in frames.iter().enumerate() {
         if sink(PipelineEvent::FrameStarted {
             stage: PipelineStage::Alignment,
@@ -99,13 +110,14 @@ pub fn align_sequence(
             return Err(PipelineError::Cancelled);
         }
         let mut relay = FitRelay::new(PipelineStage::Alignment, Some(k), sink);
-        let result = align_frame(model, frame, last.as_ref(), options, &mut ws, &mut relay);
+        let previous = last.and_then(|i| out[i].as_ref().ok());
+        let result = align_frame(model, frame, previous, options, &mut ws, &mut relay);
         if relay.cancelled {
             return Err(PipelineError::Cancelled);
         }
         let flow = match &result {
             Ok(a) => {
-                last = Some(a.state.clone());
+                last = Some(k);
                 relay.send(PipelineEvent::FrameFinished {
                     stage: PipelineStage::Alignment,
                     frame: k,
@@ -123,11 +135,12 @@ pub fn align_sequence(
     Ok(out)
 }
 
-/// One frame: from `previous` when given, re-initialised on failure, or the reason it failed.
+/// One frame: from `previous` (the last aligned frame) when given, re-initialised on failure,
+/// or the reason it failed.
 fn align_frame(
     model: &BodyModel,
     frame: &InputFrame,
-    previous: Option<&FitState>,
+    previous: Option<&FrameAlignment>,
     options: &PipelineOptions,
     ws: &mut Workspace,
     relay: &mut FitRelay,
@@ -136,17 +149,19 @@ fn align_frame(
     let scan = FitScan::all_skin(&frame.points).map_err(|e| e.to_string())?;
     let mut first_failure = None;
     if let Some(prev) = previous {
-        let plan = Rounds::after(prev, options);
+        let plan = Rounds::after(&prev.state, options);
         let started = from_previous(model, &scan, prev, options, &plan.pull, ws, relay);
-        let fitted = started.and_then(|(state, its, start)| {
-            let mut fit = alternate(model, &scan, state, &plan, options, ws, relay)?;
-            fit.iterations += its;
-            Ok((fit, start))
+        let fitted = started.and_then(|start| {
+            let mut fit = alternate(model, &scan, start.state, &plan, options, ws, relay)?;
+            fit.iterations += start.iterations;
+            Ok((fit, start.kind, start.energy))
         });
         match fitted {
-            Ok((fit, start)) => match accept(model, fit, &scan, ws.data.surface(), options) {
+            Ok((fit, start, energy)) => match accept(model, fit, &scan, ws.data.surface(), options)
+            {
                 Ok(mut a) => {
                     a.start = start;
+                    a.start_energy = energy;
                     a.seconds = clock.elapsed();
                     return Ok(a);
                 }
@@ -164,7 +179,7 @@ fn align_frame(
             frame.name
         ));
     }
-    let fit = from_scratch(model, &scan, options, ws, relay).map_err(|e| match e {
+    let (fit, energy) = from_scratch(model, &scan, options, ws, relay).map_err(|e| match e {
         FitError::Cancelled => "cancelled".to_string(),
         e => match &first_failure {
             Some(f) => format!("{e} (and from the previous frame: {f})"),
@@ -177,6 +192,7 @@ fn align_frame(
     } else {
         AlignmentStart::Initialised
     };
+    a.start_energy = energy;
     a.seconds = clock.elapsed();
     Ok(a)
 }
@@ -188,7 +204,16 @@ struct Fitted {
     iterations: usize,
 }
 
-/// The start of a frame from the previous frame's state: a model-only fit (beta, theta,
+/// A frame's model-only start: the state, how it was found, its energy (the alignment's
+/// objective on the model-only subsample) and the solver iterations it took.
+struct Start {
+    state: FitState,
+    kind: AlignmentStart,
+    energy: f64,
+    iterations: usize,
+}
+
+/// The start of a frame from the previous frame's alignment: a model-only fit (beta, theta,
 /// translation; every point skin) from the previous pose, so that the whole pose change between
 /// the frames is taken by the articulated model, which cannot absorb it; then the previous
 /// template's cloth detail `T_cloth^{k-1} - M(beta^{k-1}, 0)` carried onto the new shape.
@@ -198,27 +223,30 @@ struct Fitted {
 /// [`AlignmentOptions::restart`](super::AlignmentOptions), when that fit does not explain
 /// the scan well, the automatic initialisation's model-only fit competes with it and the lower
 /// energy wins: a local fit from the previous pose misses limbs that moved far between sparse
-/// frames. `pull` is the shape prior of a frame after the first.
+/// frames. When the winner is still much worse than the previous frame's start, the
+/// [`Recovery`] competes too. `pull` is the shape prior of a frame after the first.
 fn from_previous(
     model: &BodyModel,
     scan: &FitScan,
-    previous: &FitState,
+    previous: &FrameAlignment,
     options: &PipelineOptions,
     pull: &ShapePull,
     ws: &mut Workspace,
     relay: &mut FitRelay,
-) -> Result<(FitState, usize, AlignmentStart), FitError> {
+) -> Result<Start, FitError> {
     let o = &options.alignment;
+    let prev = &previous.state;
     let mut state = FitState {
         template: None,
-        beta: previous.beta.clone(),
-        pose: previous.pose.clone(),
+        beta: prev.beta.clone(),
+        pose: prev.pose.clone(),
     };
     let sub = scan.subsample(o.model_only_points);
     let problem = model_only_problem(model, &sub, options.floor_under(scan), options, pull);
     let mut iterations = minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?
         .iterations
         .len();
+    let mut energy = ws.evaluate(&problem, &state)?.total();
     let restart = match &o.restart {
         Restart::Never => false,
         Restart::Always => true,
@@ -237,11 +265,11 @@ fn from_previous(
             .is_err()
         }
     };
-    let mut start = AlignmentStart::Previous;
+    let mut kind = AlignmentStart::Previous;
     if restart {
         let init = InitOptions {
             yaw_hypotheses: o.restart_facings.max(1),
-            yaw_offset: facing_yaw(previous),
+            yaw_offset: facing_yaw(prev),
             ..InitOptions::default()
         };
         let (mut fresh, init_iterations) = initialised(model, scan, &init, ws, relay)?;
@@ -249,17 +277,29 @@ fn from_previous(
         iterations += minimize(&problem, &mut fresh, &o.model_only_solver, ws, relay)?
             .iterations
             .len();
-        let previous_energy = ws.evaluate(&problem, &state)?.total();
-        if ws.evaluate(&problem, &fresh)?.total() < previous_energy {
-            state = fresh;
-            start = AlignmentStart::Restarted;
+        let fresh_energy = ws.evaluate(&problem, &fresh)?.total();
+        if fresh_energy < energy {
+            (state, energy) = (fresh, fresh_energy);
+            kind = AlignmentStart::Restarted;
         } else {
-            start = AlignmentStart::PreviousOverRestart;
+            kind = AlignmentStart::PreviousOverRestart;
         }
     }
-    let template = match &previous.template {
+    if let Some(recovery) = o
+        .recovery
+        .filter(|r| energy > r.energy_ratio * previous.start_energy)
+    {
+        let (held, held_iterations) = recovered(model, &problem, prev, &recovery, o, ws, relay)?;
+        iterations += held_iterations;
+        let held_energy = ws.evaluate(&problem, &held)?.total();
+        if held_energy < energy {
+            (state, energy) = (held, held_energy);
+            kind = AlignmentStart::Recovered;
+        }
+    }
+    let template = match &prev.template {
         Some(t) => {
-            let old = shaped_vertices(model, &previous.beta);
+            let old = shaped_vertices(model, &prev.beta);
             let new = shaped_vertices(model, &state.beta);
             t.iter()
                 .zip(old.iter().zip(&new))
@@ -269,19 +309,61 @@ fn from_previous(
         None => shaped_vertices(model, &state.beta),
     };
     state.template = Some(template);
-    Ok((state, iterations, start))
+    Ok(Start {
+        state,
+        kind,
+        energy,
+        iterations,
+    })
+}
+
+/// [`Recovery`]'s start: from `previous`'s pose, theta and translation alone with beta held at
+/// `previous`'s (a shape left free explains a far pose change by a wrong shape), then
+/// `problem`'s model-only fit. With its solver iterations.
+fn recovered(
+    model: &BodyModel,
+    problem: &Problem,
+    previous: &FitState,
+    recovery: &Recovery,
+    options: &super::AlignmentOptions,
+    ws: &mut Workspace,
+    relay: &mut FitRelay,
+) -> Result<(FitState, usize), FitError> {
+    let mut state = FitState {
+        template: None,
+        beta: previous.beta.clone(),
+        pose: previous.pose.clone(),
+    };
+    let pose_only = Problem {
+        free: FreeVariables {
+            shape: false,
+            ..FreeVariables::model_only(model)
+        },
+        ..*problem
+    };
+    let solver = SolverOptions {
+        max_iterations: recovery.iterations,
+        ..options.model_only_solver
+    };
+    let mut iterations = minimize(&pose_only, &mut state, &solver, ws, relay)?
+        .iterations
+        .len();
+    iterations += minimize(problem, &mut state, &options.model_only_solver, ws, relay)?
+        .iterations
+        .len();
+    Ok((state, iterations))
 }
 
 /// The automatic initialisation, a model-only fit (beta, theta, translation), then
 /// [`AlignmentOptions::first_rounds`](super::AlignmentOptions) alternating rounds from
-/// `T_Est = M(beta, 0)`.
+/// `T_Est = M(beta, 0)`. With the model-only fit's energy ([`Start`]'s).
 fn from_scratch(
     model: &BodyModel,
     scan: &FitScan,
     options: &PipelineOptions,
     ws: &mut Workspace,
     relay: &mut FitRelay,
-) -> Result<Fitted, FitError> {
+) -> Result<(Fitted, f64), FitError> {
     let o = &options.alignment;
     let (mut state, mut iterations) = initialised(model, scan, &InitOptions::default(), ws, relay)?;
     let sub = scan.subsample(o.model_only_points);
@@ -290,6 +372,7 @@ fn from_scratch(
     iterations += minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?
         .iterations
         .len();
+    let energy = ws.evaluate(&problem, &state)?.total();
     let mut fit = alternate(
         model,
         scan,
@@ -300,7 +383,7 @@ fn from_scratch(
         relay,
     )?;
     fit.iterations += iterations;
-    Ok(fit)
+    Ok((fit, energy))
 }
 
 /// The automatic initialisation on `scan`, with its solver iterations.
@@ -509,6 +592,7 @@ fn accept(
         energies,
         median_distance: median,
         start: AlignmentStart::Previous,
+        start_energy: f64::NAN,
         iterations,
         seconds: 0.0,
     })

@@ -15,8 +15,9 @@ pub struct Budget {
     /// Most points of any subsample (a subsample of 0, "every point" or "none", is kept).
     pub max_points: usize,
     /// Whether frames after the first may also start from the automatic initialisation
-    /// ([`super::AlignmentOptions::restart`]); false keeps only the start from the
-    /// previous frame (and the re-initialisation when that fails).
+    /// ([`super::AlignmentOptions::restart`]) or the recovery
+    /// ([`super::AlignmentOptions::recovery`]); false keeps only the start from the previous
+    /// frame (and the re-initialisation when that fails).
     pub restarts: bool,
     /// Most fusion refinement rounds ([`super::FusionOptions::refine_rounds`]).
     pub max_refine_rounds: usize,
@@ -55,6 +56,10 @@ impl Budget {
         a.first_rounds = a.first_rounds.min(rounds + 1);
         if !self.restarts {
             a.restart = Restart::Never;
+            a.recovery = None;
+        }
+        if let Some(r) = &mut a.recovery {
+            r.iterations = r.iterations.min(self.max_iterations);
         }
         let p = &mut options.poses;
         it(&mut p.solver);
@@ -104,6 +109,7 @@ mod tests {
         assert_eq!(o.alignment.subsample, b.max_points);
         assert_eq!(o.alignment.rounds, 1);
         assert_eq!(o.alignment.restart, Restart::Never);
+        assert_eq!(o.alignment.recovery, None);
         assert_eq!(o.fusion.refine_rounds, 0);
         assert!(o.validate().is_ok());
     }

@@ -128,6 +128,14 @@ impl PipelineOptions {
         {
             return Err(format!("fusion fit weight = {w} must be finite and >= 0"));
         }
+        if let Some(r) = &self.alignment.recovery {
+            if !(r.energy_ratio.is_finite() && r.energy_ratio >= 1.0) {
+                return Err(format!(
+                    "the recovery's energy ratio = {} must be finite and >= 1",
+                    r.energy_ratio
+                ));
+            }
+        }
         let inertia = self.alignment.shape_inertia;
         if !(inertia.is_finite() && inertia >= 0.0) {
             return Err(format!("shape inertia = {inertia} must be finite and >= 0"));
@@ -151,6 +159,29 @@ pub enum Restart {
     Always,
 }
 
+/// The alignment's recovery from a pose change too large for its model-only fits (a deep squat
+/// between sparse frames): when the better of the start from the previous frame and the
+/// restart explains its scan much worse than the previous frame's start did, a third start
+/// fits the pose alone from the previous frame's, with the shape held at the previous frame's,
+/// for more iterations than the usual model-only fit, which then follows; the lowest energy
+/// wins. Not in the paper, whose 60 fps frames move little.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Recovery {
+    /// Tried when the best model-only energy exceeds this multiple of the previous frame's.
+    pub energy_ratio: f64,
+    /// Iterations of the pose-only fit.
+    pub iterations: usize,
+}
+
+impl Default for Recovery {
+    fn default() -> Self {
+        Self {
+            energy_ratio: 1.3,
+            iterations: 30,
+        }
+    }
+}
+
 /// Section 4.2's cloth alignment: the first frame from the automatic initialisation and a
 /// model-only fit, every later one from the previous frame's result; then rounds alternating
 /// the pose (template fixed) and `T_Est` with beta (pose fixed), every point as skin.
@@ -170,6 +201,8 @@ pub struct AlignmentOptions {
     pub first_rounds: usize,
     /// When a frame after the first also starts from the automatic initialisation.
     pub restart: Restart,
+    /// The third start after a large pose change (`None`: off).
+    pub recovery: Option<Recovery>,
     /// Facing hypotheses of that restart, evenly spaced from the previous frame's facing
     /// (`InitOptions::yaw_offset`); the first frame and a re-initialisation try the
     /// initialisation's own.
@@ -215,6 +248,7 @@ impl Default for AlignmentOptions {
             // time (alignment 36.4 s against 36.2 s) and gains 0.07 mm (detailed 2.51 against
             // 2.58 mm).
             restart: Restart::Always,
+            recovery: Some(Recovery::default()),
             restart_facings: 1,
             pose_solver: limits(3),
             template_solver: limits(3),
@@ -408,6 +442,19 @@ mod tests {
         o.fusion.fit_weight = Some(f64::NAN);
         assert!(o.validate().unwrap_err().contains("fusion fit weight"));
         o.fusion.fit_weight = None;
+        assert!(o.validate().is_ok());
+        for ratio in [0.5, f64::NAN] {
+            let mut o = PipelineOptions::default();
+            o.alignment.recovery = Some(Recovery {
+                energy_ratio: ratio,
+                ..Recovery::default()
+            });
+            assert!(
+                o.validate().unwrap_err().contains("energy ratio"),
+                "{ratio}"
+            );
+        }
+        o.alignment.recovery = None;
         assert!(o.validate().is_ok());
     }
 }

@@ -49,8 +49,18 @@ pub fn synthetic(
         seed,
         ..SynthConfig::scanned(outfit, motion, frames, points)
     };
+    synthetic_frames(model, config, 0..frames)
+}
+
+/// The frames `picked` (by index, in that order) of the sequence `config` describes.
+pub fn synthetic_frames(
+    model: &BodyModel,
+    config: SynthConfig,
+    picked: impl IntoIterator<Item = usize>,
+) -> Synthetic {
     let generator = Generator::new(model, config).expect("valid synthetic sequence");
-    let frames = (0..frames)
+    let frames = picked
+        .into_iter()
         .map(|k| {
             let f = generator.frame(k);
             TruthFrame {
