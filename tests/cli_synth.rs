@@ -1,5 +1,6 @@
 //! `bodyfuse synth` and `bodyfuse eval` end to end: the folder layout, the preview, the metric of
-//! the ground truth against itself, and named errors for bad arguments and missing frames.
+//! the ground truth against itself, a fit of some frames, and named errors for bad arguments and
+//! missing frames.
 #![cfg(not(target_arch = "wasm32"))]
 
 use std::path::Path;
@@ -89,6 +90,44 @@ fn synth_writes_the_layout_and_eval_of_ground_truth_is_zero() {
     std::fs::remove_file(result.join("frames/soccer_hips.000001.body.ply")).unwrap();
     let (ok, _, err) = run(&["eval", result.to_str().unwrap(), "--gt", seq_s]);
     assert!(!ok && err.contains("soccer_hips.000001.body.ply"), "{err}");
+
+    // With a result.json, only the frames it lists with a body are evaluated, and the others
+    // are named with why: a fit of some of the frames (`--frames`), or one that skipped a frame.
+    let listing = |frames: serde_json::Value| {
+        let doc = serde_json::json!({ "frames": frames });
+        std::fs::write(result.join("result.json"), doc.to_string()).unwrap();
+    };
+    listing(serde_json::json!([{"stem": "soccer_hips.000000", "status": "fitted"}]));
+    let (ok, table, err) = run(&["eval", result.to_str().unwrap(), "--gt", seq_s]);
+    assert!(ok, "{err}");
+    assert!(table.contains("average of 1 frames"), "{table}");
+    assert!(
+        table.contains("soccer_hips.000001 (not among the fit's frames)"),
+        "{table}"
+    );
+    listing(serde_json::json!([
+        {"stem": "soccer_hips.000000", "status": "fitted"},
+        {"stem": "soccer_hips.000001", "status": "skipped", "reason": "no body here"},
+    ]));
+    let (ok, out, err) = run(&["eval", result.to_str().unwrap(), "--gt", seq_s, "--json"]);
+    assert!(ok, "{err}");
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(report["frames"].as_array().unwrap().len(), 1);
+    assert_eq!(
+        report["left_out"][0],
+        "soccer_hips.000001 (skipped by the fit: no body here)"
+    );
+    // A frame it lists as fitted must have its body.
+    listing(serde_json::json!([
+        {"stem": "soccer_hips.000000", "status": "fitted"},
+        {"stem": "soccer_hips.000001", "status": "fitted"},
+    ]));
+    let (ok, _, err) = run(&["eval", result.to_str().unwrap(), "--gt", seq_s]);
+    assert!(!ok && err.contains("soccer_hips.000001.body.ply"), "{err}");
+    // One that lists none of the ground truth's frames is an error.
+    listing(serde_json::json!([{"stem": "other.000000", "status": "fitted"}]));
+    let (ok, _, err) = run(&["eval", result.to_str().unwrap(), "--gt", seq_s]);
+    assert!(!ok && err.contains("none of its frames"), "{err}");
 }
 
 #[test]

@@ -9,10 +9,11 @@ use bodyfuse::io::convention::{detect_convention, Bounds, Choice, Units, UpAxis}
 use bodyfuse::io::ply::{read_ply, PlyMesh};
 use bodyfuse::model::default_model::default_model;
 use bodyfuse::model::{Pose, PosedBody, Template};
-use bodyfuse::synth::truth::Truth;
+use bodyfuse::synth::truth::{FrameTruth, Truth};
 use clap::Args;
 use glam::DVec3;
 use serde_json::Value;
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `bodyfuse eval`.
@@ -78,10 +79,12 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
             truth.units
         ));
     }
-    // Every result frame and every ground-truth frame must be there.
+    // The frames the fit reports (all of them without a result.json) must be there, and their
+    // ground truth; the others are left out by name.
+    let (evaluated, left_out) = frames_to_evaluate(&args.result, &truth)?;
     let frames_dir = args.result.join("frames");
     let mut missing = Vec::new();
-    for f in &truth.frames {
+    for f in &evaluated {
         for path in [
             frames_dir.join(format!("{}.body.ply", f.stem)),
             gt_dir.join(format!("{}.body.ply", f.stem)),
@@ -94,8 +97,7 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
     if !missing.is_empty() {
         return Err(format!("missing frame files: {}", missing.join(", ")));
     }
-    let results: Vec<(PathBuf, PlyMesh)> = truth
-        .frames
+    let results: Vec<(PathBuf, PlyMesh)> = evaluated
         .iter()
         .map(|f| {
             let path = frames_dir.join(format!("{}.body.ply", f.stem));
@@ -107,15 +109,15 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
     let gt_rest_mesh = read_mesh(&rest_path)?;
     let gt_rest = positions(&gt_rest_mesh, 1.0);
     let mut known = KnownPoses::default();
-    for f in &truth.frames {
+    for f in &evaluated {
         let path = gt_dir.join(format!("{}.body.ply", f.stem));
         known
             .frames
             .push((f.stem.clone(), positions(&read_mesh(&path)?, 1.0)));
     }
-    let joints = result_joints(&args.result, &truth, scale)?;
+    let joints = result_joints(&args.result, &evaluated, scale)?;
     let mut reports = Vec::new();
-    for (k, (f, (path, mesh))) in truth.frames.iter().zip(&results).enumerate() {
+    for (k, (f, (path, mesh))) in evaluated.iter().zip(&results).enumerate() {
         let surface = tri_mesh(mesh, scale, path)?;
         let posed_gt = known
             .pose_ground_truth(&gt_rest, &surface, &f.stem)
@@ -151,7 +153,8 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
         reports,
         fusion,
         "known: the synthetic sequence's posed ground truth (gt/<stem>.body.ply)",
-    );
+    )
+    .with_left_out(left_out);
     let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
     let out = args.result.join("eval.json");
     std::fs::write(&out, &json).map_err(|e| format!("cannot write {}: {e}", out.display()))?;
@@ -161,6 +164,53 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
         print!("{}", report.table());
     }
     Ok(())
+}
+
+/// The ground-truth frames to evaluate, and the others each with why it is left out: with a
+/// `result.json`, the frames it lists with a body (fitted, or tracking failed) are evaluated,
+/// those it skipped or does not list (outside the fit's `--frames`) are left out; without one,
+/// every frame is evaluated.
+fn frames_to_evaluate<'t>(
+    dir: &Path,
+    truth: &'t Truth,
+) -> Result<(Vec<&'t FrameTruth>, Vec<String>), String> {
+    let path = dir.join("result.json");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok((truth.frames.iter().collect(), Vec::new()));
+    };
+    let doc: Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let Some(frames) = doc.get("frames").and_then(Value::as_array) else {
+        return Ok((truth.frames.iter().collect(), Vec::new()));
+    };
+    // Per listed stem: None when it has a body, or why it has none.
+    let listed: HashMap<&str, Option<String>> = frames
+        .iter()
+        .filter_map(|f| {
+            let stem = f.get("stem")?.as_str()?;
+            let skipped = f.get("status").and_then(Value::as_str) == Some("skipped");
+            let why = f
+                .get("reason")
+                .and_then(Value::as_str)
+                .unwrap_or("no reason given");
+            Some((stem, skipped.then(|| why.to_string())))
+        })
+        .collect();
+    let mut evaluated = Vec::new();
+    let mut left_out = Vec::new();
+    for f in &truth.frames {
+        match listed.get(f.stem.as_str()) {
+            Some(None) => evaluated.push(f),
+            Some(Some(why)) => left_out.push(format!("{} (skipped by the fit: {why})", f.stem)),
+            None => left_out.push(format!("{} (not among the fit's frames)", f.stem)),
+        }
+    }
+    if evaluated.is_empty() {
+        return Err(format!(
+            "{}: none of its frames has a ground-truth frame of the same name",
+            path.display()
+        ));
+    }
+    Ok((evaluated, left_out))
 }
 
 /// Millimetres per unit of the result's meshes (detected from their joint extent, or forced).
@@ -178,7 +228,11 @@ fn result_scale(results: &[(PathBuf, PlyMesh)], units: Choice<Units>) -> Result<
 /// (in the meshes' units), or `beta` with `frames[k].pose` (or `theta`) and `translation`
 /// (metres, or the file's `translation_units` or `units`) posed with the default model. `None`
 /// without a result.json.
-fn result_joints(dir: &Path, truth: &Truth, scale: f64) -> Result<Option<Vec<Vec<DVec3>>>, String> {
+fn result_joints(
+    dir: &Path,
+    evaluated: &[&FrameTruth],
+    scale: f64,
+) -> Result<Option<Vec<Vec<DVec3>>>, String> {
     let path = dir.join("result.json");
     let Ok(text) = std::fs::read_to_string(&path) else {
         return Ok(None);
@@ -216,7 +270,7 @@ fn result_joints(dir: &Path, truth: &Truth, scale: f64) -> Result<Option<Vec<Vec
     let beta = numbers(doc.get("beta")).unwrap_or_default();
     let beta: Vec<f64> = beta.into_iter().take(model.n_shape()).collect();
     let mut out = Vec::new();
-    for f in &truth.frames {
+    for f in evaluated {
         let entry = frames
             .iter()
             .find(|e| e.get("stem").and_then(Value::as_str) == Some(f.stem.as_str()))

@@ -33,6 +33,9 @@ pub struct EvalReport {
     pub fusion_shape: Option<FrameReport>,
     /// How the ground truth was posed to each result frame.
     pub posing: String,
+    /// Ground-truth frames left out of the averages, each with why (e.g. outside the fit's
+    /// frames, or skipped by it).
+    pub left_out: Vec<String>,
 }
 
 impl EvalReport {
@@ -61,7 +64,14 @@ impl EvalReport {
             mean_joint_error_mm,
             fusion_shape,
             posing: posing.into(),
+            left_out: Vec::new(),
         }
+    }
+
+    /// The report naming the ground-truth frames it leaves out.
+    pub fn with_left_out(mut self, left_out: Vec<String>) -> Self {
+        self.left_out = left_out;
+        self
     }
 
     /// The report as a text table.
@@ -106,6 +116,14 @@ impl EvalReport {
         );
         if let Some(f) = &self.fusion_shape {
             row(&mut s, f);
+        }
+        if !self.left_out.is_empty() {
+            let _ = writeln!(
+                s,
+                "left out ({} ground-truth frames): {}",
+                self.left_out.len(),
+                self.left_out.join(", ")
+            );
         }
         s
     }
