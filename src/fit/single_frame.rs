@@ -186,10 +186,7 @@ pub fn fit_from_state(
     };
 
     // Model-only stage with section 4.1's terms.
-    let mut model_state = FitState {
-        template: None,
-        ..state.clone()
-    };
+    let mut model_state = state.model_only();
     weights_from(&mut scan, &model_state)?;
     let sub = scan.subsample(options.model_only_points);
     let problem = Problem {

@@ -32,6 +32,16 @@ impl FitState {
         }
     }
 
+    /// The same shape and pose without the free-form template (a model-only body, `M(beta,
+    /// theta)`): where a model-only fit starts from a detailed one.
+    pub fn model_only(&self) -> Self {
+        Self {
+            template: None,
+            beta: self.beta.clone(),
+            pose: self.pose.clone(),
+        }
+    }
+
     /// The same body with a free-form template `T_Est = M(beta, 0)` (the start of the full fit).
     pub fn with_free_form(&self, model: &BodyModel) -> Self {
         let mut out = self.clone();

@@ -10,10 +10,10 @@
 //! large pose change between sparse frames) also tries a pose-only start with the shape held
 //! ([`Recovery`](super::Recovery)).
 //!
-//! Recovery from failure: a frame whose fit fails or does not explain its scan (median point distance over
-//! [`AlignmentOptions::max_median_distance`](super::AlignmentOptions)) is fitted again from the
-//! automatic initialisation; if that fails too it is skipped with a warning and the next frame
-//! starts from the last good one, so one bad frame cannot poison the rest.
+//! Recovery from failure: a frame whose fit fails or does not explain its scan (median point
+//! distance over [`AlignmentOptions::max_median_distance`](super::AlignmentOptions)) is fitted
+//! again from the automatic initialisation; if that fails too it is skipped with a warning and
+//! the next frame starts from the last good one, so one bad frame cannot poison the rest.
 
 use super::error::PipelineError;
 use super::input::InputFrame;
@@ -236,11 +236,7 @@ fn from_previous(
 ) -> Result<Start, FitError> {
     let o = &options.alignment;
     let prev = &previous.state;
-    let mut state = FitState {
-        template: None,
-        beta: prev.beta.clone(),
-        pose: prev.pose.clone(),
-    };
+    let mut state = prev.model_only();
     let sub = scan.subsample(o.model_only_points);
     let problem = model_only_problem(model, &sub, options.floor_under(scan), options, pull);
     let mut iterations = minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?
@@ -329,11 +325,7 @@ fn recovered(
     ws: &mut Workspace,
     relay: &mut FitRelay,
 ) -> Result<(FitState, usize), FitError> {
-    let mut state = FitState {
-        template: None,
-        beta: previous.beta.clone(),
-        pose: previous.pose.clone(),
-    };
+    let mut state = previous.model_only();
     let pose_only = Problem {
         free: FreeVariables {
             shape: false,

@@ -26,12 +26,7 @@ pub fn body_pose(
 ) -> Result<FitState, FitError> {
     let o = &options.poses;
     let scan = frame.weighted_scan(model, &options.skin_weight, Some(o.points))?;
-    let alignment = frame.alignment;
-    let mut state = FitState {
-        template: None,
-        beta: alignment.state.beta.clone(),
-        pose: alignment.state.pose.clone(),
-    };
+    let mut state = frame.alignment.state.model_only();
     let allowance = options.pose_guard.allowance(model, &state, &scan)?;
     let objective = Objective {
         weights: options.weights,
