@@ -124,6 +124,15 @@ fn synth_writes_the_layout_and_eval_of_ground_truth_is_zero() {
     ]));
     let (ok, _, err) = run(&["eval", result.to_str().unwrap(), "--gt", seq_s]);
     assert!(!ok && err.contains("soccer_hips.000001.body.ply"), "{err}");
+    // Another tool's result.json, whose frames have no stems, is matched by index.
+    std::fs::copy(
+        seq.join("gt/soccer_hips.000000.body.ply"),
+        result.join("frames/soccer_hips.000001.body.ply"),
+    )
+    .unwrap();
+    listing(serde_json::json!([{"joints": []}, {"joints": []}]));
+    let (ok, table, err) = run(&["eval", result.to_str().unwrap(), "--gt", seq_s]);
+    assert!(ok && table.contains("average of 2 frames"), "{err}{table}");
     // One that lists none of the ground truth's frames is an error.
     listing(serde_json::json!([{"stem": "other.000000", "status": "fitted"}]));
     let (ok, _, err) = run(&["eval", result.to_str().unwrap(), "--gt", seq_s]);

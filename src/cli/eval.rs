@@ -167,9 +167,9 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
 }
 
 /// The ground-truth frames to evaluate, and the others each with why it is left out: with a
-/// `result.json`, the frames it lists with a body (fitted, or tracking failed) are evaluated,
-/// those it skipped or does not list (outside the fit's `--frames`) are left out; without one,
-/// every frame is evaluated.
+/// `result.json` that names its frames (`frames[k].stem`), the frames it lists with a body
+/// (fitted, or tracking failed) are evaluated, those it skipped or does not list (outside the
+/// fit's `--frames`) are left out; otherwise every frame is evaluated.
 fn frames_to_evaluate<'t>(
     dir: &Path,
     truth: &'t Truth,
@@ -195,6 +195,10 @@ fn frames_to_evaluate<'t>(
             Some((stem, skipped.then(|| why.to_string())))
         })
         .collect();
+    if listed.is_empty() {
+        // A result.json without stems (another tool's): its frames go by index.
+        return Ok((truth.frames.iter().collect(), Vec::new()));
+    }
     let mut evaluated = Vec::new();
     let mut left_out = Vec::new();
     for f in &truth.frames {
