@@ -149,59 +149,6 @@ fn an_unreadable_frame_is_reported_and_the_others_fitted() {
     assert_eq!(r.fitted().count(), 2);
 }
 
-/// Frame 1 of the sequence with only its top `keep` mm (a scanner that lost the rest), as an
-/// ASCII PLY without colours.
-fn cropped_frame_ply(keep: f32) -> Vec<u8> {
-    let ply = bodyfuse::io::ply::read_ply(&truth().frames[1].ply).expect("a synthetic scan");
-    let top = ply
-        .mesh
-        .positions
-        .iter()
-        .map(|p| p.y)
-        .fold(f32::MIN, f32::max);
-    let kept: Vec<_> = ply
-        .mesh
-        .positions
-        .iter()
-        .filter(|p| p.y > top - keep)
-        .collect();
-    assert!(kept.len() > 300, "{} points kept", kept.len());
-    let mut text = format!(
-        "ply\nformat ascii 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\nend_header\n",
-        kept.len()
-    );
-    for p in kept {
-        text.push_str(&format!("{} {} {}\n", p.x, p.y, p.z));
-    }
-    text.into_bytes()
-}
-
-/// A frame whose automatic initialisation fails (only the head and shoulders were scanned: 35 cm
-/// tall, no plausible person) keeps its start from the previous frame: the failed restart only
-/// loses the competition.
-#[test]
-fn a_frame_whose_restart_fails_keeps_the_start_from_the_previous_frame() {
-    let mut files = truth().files();
-    files[1].1 = cropped_frame_ply(350.0);
-    // The recovery off: it would compete too, and win (the cropped scan's energy is higher).
-    let mut options = PipelineOptions {
-        all_cloth: true,
-        ..PipelineOptions::default()
-    };
-    options.alignment.recovery = None;
-    let sequence = ScanSequence::from_bytes(files, FrameSelection::ALL);
-    let r = fit_sequence(default_model(), sequence, &options, &mut NoPipelineProgress).unwrap();
-    assert!(
-        r.frames[1].is_fitted(),
-        "{:?} {:?}",
-        r.frames[1].status,
-        r.warnings
-    );
-    let start = r.frames[1].alignment.as_ref().expect("aligned").start;
-    assert_eq!(start, AlignmentStart::PreviousRestartFailed);
-    assert!(r.frames[0].is_fitted() && r.frames[2].is_fitted());
-}
-
 /// A scan of a flat board the body's height: readable, but no body explains it.
 fn board_ply(points: usize) -> Vec<u8> {
     let side = (points as f64).sqrt().ceil() as usize;

@@ -10,9 +10,6 @@
 //! large pose change between sparse frames) also tries a pose-only start with the shape held
 //! ([`Recovery`](super::Recovery)).
 //!
-//! A restart whose initialisation fails (a scan of part of the body) only loses the
-//! competition.
-//!
 //! Recovery from failure: a frame whose fit fails or does not explain its scan (median point
 //! distance over [`AlignmentOptions::max_median_distance`](super::AlignmentOptions)) is fitted
 //! again from the automatic initialisation; if that fails too it is skipped with a warning and
@@ -45,9 +42,6 @@ pub enum AlignmentStart {
     /// From the automatic initialisation's model-only fit, which won over the one from the
     /// previous frame ([`Restart`]).
     Restarted,
-    /// From the previous aligned frame, the restart's initialisation having failed (e.g. a
-    /// scan that shows only part of the body).
-    PreviousRestartFailed,
     /// From a pose-only fit from the previous frame's pose with its shape held ([`Recovery`]),
     /// which won over the other starts.
     Recovered,
@@ -62,7 +56,6 @@ impl AlignmentStart {
             AlignmentStart::Initialised => "initialised",
             AlignmentStart::Previous => "previous",
             AlignmentStart::PreviousOverRestart => "previous (over a restart)",
-            AlignmentStart::PreviousRestartFailed => "previous (the restart failed)",
             AlignmentStart::Restarted => "restarted",
             AlignmentStart::Recovered => "recovered",
             AlignmentStart::Reinitialised => "reinitialised",
@@ -275,23 +268,17 @@ fn from_previous(
             yaw_offset: facing_yaw(prev),
             ..InitOptions::default()
         };
-        // A restart whose initialisation fails (a scan of part of the body) only loses.
-        match initialised(model, scan, &init, ws, relay) {
-            Ok((mut fresh, init_iterations)) => {
-                iterations += init_iterations;
-                iterations += minimize(&problem, &mut fresh, &o.model_only_solver, ws, relay)?
-                    .iterations
-                    .len();
-                let fresh_energy = ws.evaluate(&problem, &fresh)?.total();
-                if fresh_energy < energy {
-                    (state, energy) = (fresh, fresh_energy);
-                    kind = AlignmentStart::Restarted;
-                } else {
-                    kind = AlignmentStart::PreviousOverRestart;
-                }
-            }
-            Err(FitError::Cancelled) => return Err(FitError::Cancelled),
-            Err(_) => kind = AlignmentStart::PreviousRestartFailed,
+        let (mut fresh, init_iterations) = initialised(model, scan, &init, ws, relay)?;
+        iterations += init_iterations;
+        iterations += minimize(&problem, &mut fresh, &o.model_only_solver, ws, relay)?
+            .iterations
+            .len();
+        let fresh_energy = ws.evaluate(&problem, &fresh)?.total();
+        if fresh_energy < energy {
+            (state, energy) = (fresh, fresh_energy);
+            kind = AlignmentStart::Restarted;
+        } else {
+            kind = AlignmentStart::PreviousOverRestart;
         }
     }
     if let Some(recovery) = o
