@@ -268,6 +268,9 @@ fn from_previous(
             yaw_offset: facing_yaw(prev),
             ..InitOptions::default()
         };
+        // A failed restart fails the start: that is what rejects a scan of no person (a
+        // board, which the free-form template could still wrap). A scan of part of the body
+        // fails with it (its model-only start from the previous frame explains it no better).
         let (mut fresh, init_iterations) = initialised(model, scan, &init, ws, relay)?;
         iterations += init_iterations;
         iterations += minimize(&problem, &mut fresh, &o.model_only_solver, ws, relay)?
