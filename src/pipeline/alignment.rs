@@ -239,10 +239,9 @@ fn from_previous(
     let mut state = prev.model_only();
     let sub = scan.subsample(o.model_only_points);
     let problem = model_only_problem(model, &sub, options.floor_under(scan), options, pull);
-    let mut iterations = minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?
-        .iterations
-        .len();
-    let mut energy = ws.evaluate(&problem, &state)?.total();
+    let report = minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?;
+    let mut iterations = report.iterations.len();
+    let mut energy = report.energies.total();
     let restart = match &o.restart {
         Restart::Never => false,
         Restart::Always => true,
@@ -273,10 +272,9 @@ fn from_previous(
         // fails with it (its model-only start from the previous frame explains it no better).
         let (mut fresh, init_iterations) = initialised(model, scan, &init, ws, relay)?;
         iterations += init_iterations;
-        iterations += minimize(&problem, &mut fresh, &o.model_only_solver, ws, relay)?
-            .iterations
-            .len();
-        let fresh_energy = ws.evaluate(&problem, &fresh)?.total();
+        let report = minimize(&problem, &mut fresh, &o.model_only_solver, ws, relay)?;
+        iterations += report.iterations.len();
+        let fresh_energy = report.energies.total();
         if fresh_energy < energy {
             (state, energy) = (fresh, fresh_energy);
             kind = AlignmentStart::Restarted;
@@ -288,9 +286,9 @@ fn from_previous(
         .recovery
         .filter(|r| energy > r.energy_ratio * previous.start_energy)
     {
-        let (held, held_iterations) = recovered(model, &problem, prev, &recovery, o, ws, relay)?;
+        let (held, held_iterations, held_energy) =
+            recovered(model, &problem, prev, &recovery, o, ws, relay)?;
         iterations += held_iterations;
-        let held_energy = ws.evaluate(&problem, &held)?.total();
         if held_energy < energy {
             (state, energy) = (held, held_energy);
             kind = AlignmentStart::Recovered;
@@ -318,7 +316,7 @@ fn from_previous(
 
 /// [`Recovery`]'s start: from `previous`'s pose, theta and translation alone with beta held at
 /// `previous`'s (a shape left free explains a far pose change by a wrong shape), then
-/// `problem`'s model-only fit. With its solver iterations.
+/// `problem`'s model-only fit. With its solver iterations and its energy on `problem`.
 fn recovered(
     model: &BodyModel,
     problem: &Problem,
@@ -327,7 +325,7 @@ fn recovered(
     options: &super::AlignmentOptions,
     ws: &mut Workspace,
     relay: &mut FitRelay,
-) -> Result<(FitState, usize), FitError> {
+) -> Result<(FitState, usize, f64), FitError> {
     let mut state = previous.model_only();
     let pose_only = Problem {
         free: FreeVariables {
@@ -343,10 +341,9 @@ fn recovered(
     let mut iterations = minimize(&pose_only, &mut state, &solver, ws, relay)?
         .iterations
         .len();
-    iterations += minimize(problem, &mut state, &options.model_only_solver, ws, relay)?
-        .iterations
-        .len();
-    Ok((state, iterations))
+    let report = minimize(problem, &mut state, &options.model_only_solver, ws, relay)?;
+    iterations += report.iterations.len();
+    Ok((state, iterations, report.energies.total()))
 }
 
 /// The automatic initialisation, a model-only fit (beta, theta, translation), then
@@ -364,10 +361,9 @@ fn from_scratch(
     let sub = scan.subsample(o.model_only_points);
     let plan = Rounds::first(options);
     let problem = model_only_problem(model, &sub, options.floor_under(scan), options, &plan.pull);
-    iterations += minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?
-        .iterations
-        .len();
-    let energy = ws.evaluate(&problem, &state)?.total();
+    let report = minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?;
+    iterations += report.iterations.len();
+    let energy = report.energies.total();
     let mut fit = alternate(
         model,
         scan,
