@@ -81,7 +81,8 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
     }
     // The frames the fit reports (all of them without a result.json) must be there, and their
     // ground truth; the others are left out by name.
-    let (evaluated, left_out) = frames_to_evaluate(&args.result, &truth)?;
+    let result_json = read_result_json(&args.result)?;
+    let (evaluated, left_out) = frames_to_evaluate(result_json.as_ref(), &truth)?;
     let frames_dir = args.result.join("frames");
     let mut missing = Vec::new();
     for f in &evaluated {
@@ -115,7 +116,7 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
             .frames
             .push((f.stem.clone(), positions(&read_mesh(&path)?, 1.0)));
     }
-    let joints = result_joints(&args.result, &evaluated, scale)?;
+    let joints = result_joints(result_json.as_ref(), &evaluated, scale)?;
     let mut reports = Vec::new();
     for (k, (f, (path, mesh))) in evaluated.iter().zip(&results).enumerate() {
         let surface = tri_mesh(mesh, scale, path)?;
@@ -166,21 +167,37 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
     Ok(())
 }
 
+/// A result folder's `result.json`, parsed, with its path for messages.
+struct ResultJson {
+    path: PathBuf,
+    doc: Value,
+}
+
+/// `RESULT_DIR/result.json` when there is one (`None` when it cannot be read); malformed JSON
+/// is an error naming the file.
+fn read_result_json(dir: &Path) -> Result<Option<ResultJson>, String> {
+    let path = dir.join("result.json");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok(None);
+    };
+    let doc = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(Some(ResultJson { path, doc }))
+}
+
 /// The ground-truth frames to evaluate, and the others each with why it is left out: with a
 /// `result.json` that names its frames (`frames[k].stem`), the frames it lists with a body
 /// (fitted, or tracking failed) are evaluated, those it skipped or does not list (outside the
 /// fit's `--frames`) are left out; otherwise every frame is evaluated.
 fn frames_to_evaluate<'t>(
-    dir: &Path,
+    result: Option<&ResultJson>,
     truth: &'t Truth,
 ) -> Result<(Vec<&'t FrameTruth>, Vec<String>), String> {
-    let path = dir.join("result.json");
-    let Ok(text) = std::fs::read_to_string(&path) else {
-        return Ok((truth.frames.iter().collect(), Vec::new()));
+    let every = || Ok((truth.frames.iter().collect(), Vec::new()));
+    let Some(ResultJson { path, doc }) = result else {
+        return every();
     };
-    let doc: Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
     let Some(frames) = doc.get("frames").and_then(Value::as_array) else {
-        return Ok((truth.frames.iter().collect(), Vec::new()));
+        return every();
     };
     // Per listed stem: None when it has a body, or why it has none.
     let listed: HashMap<&str, Option<String>> = frames
@@ -197,7 +214,7 @@ fn frames_to_evaluate<'t>(
         .collect();
     if listed.is_empty() {
         // A result.json without stems (another tool's): its frames go by index.
-        return Ok((truth.frames.iter().collect(), Vec::new()));
+        return every();
     }
     let mut evaluated = Vec::new();
     let mut left_out = Vec::new();
@@ -233,15 +250,13 @@ fn result_scale(results: &[(PathBuf, PlyMesh)], units: Choice<Units>) -> Result<
 /// (metres, or the file's `translation_units` or `units`) posed with the default model. `None`
 /// without a result.json.
 fn result_joints(
-    dir: &Path,
+    result: Option<&ResultJson>,
     evaluated: &[&FrameTruth],
     scale: f64,
 ) -> Result<Option<Vec<Vec<DVec3>>>, String> {
-    let path = dir.join("result.json");
-    let Ok(text) = std::fs::read_to_string(&path) else {
+    let Some(ResultJson { path, doc }) = result else {
         return Ok(None);
     };
-    let doc: Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
     let Some(frames) = doc.get("frames").and_then(Value::as_array) else {
         return Ok(None);
     };
