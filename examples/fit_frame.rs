@@ -9,8 +9,8 @@
 //! units (default: `<scan stem>.body.ply` next to the scan).
 
 use bodyfuse::fit::{fit_single_frame, FitEvent, FitScan, PointLabel, SingleFrameOptions};
-use bodyfuse::io::convention::{detect_convention, Choice};
-use bodyfuse::io::scan::read_scan;
+use bodyfuse::io::convention::Choice;
+use bodyfuse::io::scan::{read_scan, sequence_convention};
 use bodyfuse::model::default_model::default_model;
 use bodyfuse::output::frame_mesh::mesh_ply;
 use std::ops::ControlFlow;
@@ -30,8 +30,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let output = output.unwrap_or_else(|| input.with_extension("body.ply"));
 
     let scan = read_scan(&input)?;
-    let bounds = scan.robust_bounds().ok_or("the scan has no points")?;
-    let convention = detect_convention(bounds, Choice::Auto, Choice::Auto);
+    let convention =
+        sequence_convention([&scan], Choice::Auto, Choice::Auto).ok_or("the scan has no points")?;
     eprintln!("{}: {}", scan.name, convention.describe());
     let positions = &scan.ply.mesh.positions;
     let label_codes = match &labels {

@@ -5,10 +5,12 @@
 
 mod pipeline_common;
 
+use bodyfuse::io::convention::{Bounds, Choice, Units, UpAxis};
+use bodyfuse::io::ply::{read_ply, write_ply_to_vec, Format};
 use bodyfuse::model::default_model::default_model;
 use bodyfuse::pipeline::{
-    fit_sequence, AlignmentStart, FrameSelection, FrameStatus, NoPipelineProgress, PipelineOptions,
-    Recovery, ScanSequence, SequenceResult,
+    fit_sequence, prepare_input, AlignmentStart, FrameSelection, FrameStatus, NoPipelineProgress,
+    PipelineOptions, Recovery, ScanSequence, SequenceResult,
 };
 use bodyfuse::synth::SynthConfig;
 use pipeline_common::*;
@@ -125,6 +127,52 @@ fn a_large_pose_change_between_sparse_frames_is_recovered() {
     assert!(
         plain > 3.0 * recovered,
         "without {plain:.2} mm, with {recovered:.2} mm"
+    );
+}
+
+/// A lone deep-squat scan on its floor patch, which is deeper than the crouching person is tall,
+/// is read upright in either up axis (the floor tells it, not the longer extent) and fitted. (At
+/// 20k points: sparser, the floor's ragged rim is trimmed off the bounds.)
+#[test]
+fn a_lone_deep_squat_scan_is_read_upright_from_its_floor() {
+    let model = default_model();
+    let config = SynthConfig {
+        subject: "female-petite".into(),
+        seed: 4,
+        ..SynthConfig::scanned("soccer", "atu_squat", 12, 4 * POINTS)
+    };
+    let truth = synthetic_frames(model, config, 8..9);
+    let (name, bytes) = truth.files().remove(0);
+    let mut mesh = read_ply(&bytes).unwrap().mesh;
+    let extent = Bounds::of_points_robust(&mesh.positions).unwrap().extent();
+    assert!(
+        extent.z > extent.y,
+        "the floor is deeper than the squat is tall: {extent}"
+    );
+
+    let r = fit(truth.sequence(), false);
+    let c = &r.convention;
+    assert_eq!(
+        (c.up, c.units, c.up_from_floor),
+        (UpAxis::Y, Units::Mm, true),
+        "{}",
+        c.describe()
+    );
+    assert!((1.0..1.3).contains(&c.height_m), "{}", c.describe());
+    assert_eq!(r.frames[0].status, FrameStatus::Fitted);
+
+    for p in &mut mesh.positions {
+        *p = UpAxis::Z.from_y_up(*p);
+    }
+    let z_up = write_ply_to_vec(&mesh, Format::BinaryLittleEndian, &[]).unwrap();
+    let sequence = ScanSequence::from_bytes(vec![(name, z_up)], FrameSelection::ALL);
+    let prepared = prepare_input(sequence, Choice::Auto, Choice::Auto, None).unwrap();
+    let c = prepared.convention;
+    assert_eq!(
+        (c.up, c.units, c.up_from_floor),
+        (UpAxis::Z, Units::Mm, true),
+        "{}",
+        c.describe()
     );
 }
 

@@ -29,6 +29,11 @@ fn sequence_convention() {
 }
 
 #[wasm_bindgen_test]
+fn crouch_on_a_floor() {
+    web_common::crouch_on_a_floor();
+}
+
+#[wasm_bindgen_test]
 fn natural_frame_order() {
     web_common::natural_frame_order();
 }

@@ -87,7 +87,7 @@ async function load({ id, files, units = 'auto', up = 'auto' }) {
     }
     const bounds = new Float32Array(parsed.length * 6);
     parsed.forEach((f, i) => bounds.set(f.bounds, i * 6));
-    decided = decideConvention(bounds, units, up);
+    decided = decideConvention(bounds, parsed.map((f) => f.floor), units, up);
     const convention = {
       text: decided.describe(),
       units: decided.units,

@@ -241,7 +241,7 @@ fn result_scale(results: &[(PathBuf, PlyMesh)], units: Choice<Units>) -> Result<
         .filter_map(|(_, m)| Bounds::of_points(&m.positions))
         .reduce(Bounds::union)
         .ok_or("the result frames hold no points")?;
-    let convention = detect_convention(bounds, units, Choice::Forced(UpAxis::Y));
+    let convention = detect_convention(bounds, None, units, Choice::Forced(UpAxis::Y));
     Ok(convention.scale_to_metres() * 1000.0)
 }
 

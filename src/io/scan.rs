@@ -1,7 +1,9 @@
 //! One scan file read by name: the PLY parse, with the file's name in every error and warning
 //! (a path natively, a dropped file's name in the browser), and a sequence's shared convention.
 
-use super::convention::{detect_convention, Bounds, Choice, Convention, Units, UpAxis};
+use super::convention::{
+    detect_convention, floor_axis, sequence_floor_axis, Bounds, Choice, Convention, Units, UpAxis,
+};
 use super::ply::{read_ply, PlyFile};
 use std::fmt;
 
@@ -24,6 +26,13 @@ impl Scan {
     /// detected from.
     pub fn robust_bounds(&self) -> Option<Bounds> {
         Bounds::of_points_robust(&self.ply.mesh.positions)
+    }
+
+    /// What the scan says about its convention: its robust bounds and the axis a floor lies
+    /// across ([`floor_axis`]), or `None` for an empty scan.
+    pub fn convention_cues(&self) -> Option<(Bounds, Option<UpAxis>)> {
+        let bounds = self.robust_bounds()?;
+        Some((bounds, floor_axis(&self.ply.mesh.positions, bounds)))
     }
 }
 
@@ -73,17 +82,20 @@ pub fn read_scan(path: &std::path::Path) -> Result<Scan, ScanError> {
 }
 
 /// The convention shared by a whole sequence: detected once from the union of its frames'
-/// robust bounds (a person moving still has one height and one up axis), or forced.
+/// robust bounds and the floor most of them show (a person moving still has one height and one
+/// up axis), or forced.
 pub fn sequence_convention<'a>(
     frames: impl IntoIterator<Item = &'a Scan>,
     units: Choice<Units>,
     up: Choice<UpAxis>,
 ) -> Option<Convention> {
-    let bounds = frames
+    let cues: Vec<_> = frames
         .into_iter()
-        .filter_map(Scan::robust_bounds)
-        .reduce(Bounds::union)?;
-    Some(detect_convention(bounds, units, up))
+        .filter_map(Scan::convention_cues)
+        .collect();
+    let bounds = cues.iter().map(|c| c.0).reduce(Bounds::union)?;
+    let floor = sequence_floor_axis(cues.iter().map(|c| c.1));
+    Some(detect_convention(bounds, floor, units, up))
 }
 
 #[cfg(test)]

@@ -200,6 +200,7 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
         "convention": {
             "units": c.units.name(), "units_decided": decided(c.units_decided),
             "up": c.up.to_string(), "up_decided": decided(c.up_decided),
+            "up_from_floor": c.up_from_floor,
             "height_m": c.height_m, "description": c.describe(),
         },
         "model_frame": {

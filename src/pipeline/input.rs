@@ -228,6 +228,7 @@ mod tests {
                 units_decided: Decided::Forced,
                 up,
                 up_decided: Decided::Forced,
+                up_from_floor: false,
                 height_m: 1.7,
                 plausible: true,
             };

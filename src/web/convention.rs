@@ -1,6 +1,8 @@
 //! The sequence-level decision of units and up axis, from the bounds of every frame.
 
-use crate::io::convention::{detect_convention, Bounds, Choice, Convention, Decided};
+use crate::io::convention::{
+    detect_convention, sequence_floor_axis, Bounds, Choice, Convention, Decided, UpAxis,
+};
 use glam::Vec3;
 use wasm_bindgen::prelude::*;
 
@@ -56,18 +58,21 @@ impl SequenceConvention {
         self.inner.plausible
     }
 
-    /// One line for people, e.g. `mm (detected), up +z (detected), height 1.74 m`.
+    /// One line for people, e.g. `mm (detected), up +z (detected from the floor), height 1.74 m`.
     pub fn describe(&self) -> String {
         self.inner.describe()
     }
 }
 
 /// Decides the units and up axis of a sequence from its frames' bounds in the files' own frame
-/// (`bounds`: min x y z, max x y z per frame, as `ParsedFrame.bounds` gives them). `units`
-/// (`auto`, `mm`, `cm`, `dm`, `m`) and `up` (`auto`, `y`, `z`) force a value when not `auto`.
+/// (`bounds`: min x y z, max x y z per frame, as `ParsedFrame.bounds` gives them) and the axis
+/// each frame's floor lies across (`floors`: one `ParsedFrame.floor` per frame, `y`, `z` or empty
+/// for none). `units` (`auto`, `mm`, `cm`, `dm`, `m`) and `up` (`auto`, `y`, `z`) force a value
+/// when not `auto`.
 #[wasm_bindgen(js_name = decideConvention)]
 pub fn decide_convention(
     bounds: &[f32],
+    floors: Vec<String>,
     units: &str,
     up: &str,
 ) -> Result<SequenceConvention, JsError> {
@@ -79,6 +84,21 @@ pub fn decide_convention(
             bounds.len()
         )));
     }
+    if floors.len() != bounds.len() / 6 {
+        return Err(JsError::new(&format!(
+            "expected one floor per frame ({}), got {}",
+            bounds.len() / 6,
+            floors.len()
+        )));
+    }
+    let floors = floors
+        .iter()
+        .map(|f| match f.as_str() {
+            "" => Ok(None),
+            axis => axis.parse::<UpAxis>().map(Some),
+        })
+        .collect::<Result<Vec<_>, String>>()
+        .map_err(|e| JsError::new(&e))?;
     let union = bounds
         .chunks_exact(6)
         .map(|b| Bounds {
@@ -89,6 +109,6 @@ pub fn decide_convention(
         .filter(|b| b.min.is_finite() && b.max.is_finite())
         .ok_or_else(|| JsError::new("the frames' bounds are not finite"))?;
     Ok(SequenceConvention {
-        inner: detect_convention(union, units, up),
+        inner: detect_convention(union, sequence_floor_axis(floors), units, up),
     })
 }

@@ -2,7 +2,7 @@
 //! points leave as typed arrays in bodyfuse's frame (metres, +Y up).
 
 use super::convention::SequenceConvention;
-use crate::io::convention::Bounds;
+use crate::io::convention::{Bounds, UpAxis};
 use crate::io::ply::PlyMesh;
 use crate::io::scan::parse_scan;
 use js_sys::{Float32Array, Uint8Array};
@@ -17,6 +17,7 @@ pub struct ParsedFrame {
     name: String,
     mesh: PlyMesh,
     bounds: Bounds,
+    floor: Option<UpAxis>,
     warnings: Vec<String>,
 }
 
@@ -31,12 +32,13 @@ impl ParsedFrame {
     /// [`parse_frame`] with the message as a plain string.
     pub fn read(name: &str, bytes: &[u8]) -> Result<ParsedFrame, String> {
         let scan = parse_scan(name, bytes).map_err(|e| e.to_string())?;
-        let bounds = scan
-            .robust_bounds()
+        let (bounds, floor) = scan
+            .convention_cues()
             .ok_or_else(|| format!("{name}: the file holds no usable points"))?;
         Ok(ParsedFrame {
             name: scan.name,
             bounds,
+            floor,
             warnings: scan.ply.warnings.iter().map(ToString::to_string).collect(),
             mesh: scan.ply.mesh,
         })
@@ -85,6 +87,13 @@ impl ParsedFrame {
     pub fn bounds(&self) -> Vec<f32> {
         let (a, b) = (self.bounds.min, self.bounds.max);
         vec![a.x, a.y, a.z, b.x, b.y, b.z]
+    }
+
+    /// The axis of the file's frame that a floor lies across at the low end of the scan (`y` or
+    /// `z`), or an empty string when the scan shows no floor: passed on to `decideConvention`.
+    #[wasm_bindgen(getter)]
+    pub fn floor(&self) -> String {
+        self.floor.map(|axis| axis.to_string()).unwrap_or_default()
     }
 
     /// Positions in bodyfuse's frame (metres, +Y up) under the sequence's convention: x y z per

@@ -56,7 +56,9 @@ pub fn ascii_parse_and_convert() {
     assert!(frame.warnings().is_empty(), "{:?}", frame.warnings());
     assert_close(&frame.bounds(), &[0.0, 0.0, 0.0, 300.0, 200.0, 1750.0]);
 
-    let convention = decide_convention(&frame.bounds(), "auto", "auto").unwrap();
+    assert_eq!(frame.floor(), "", "three points show no floor");
+    let convention =
+        decide_convention(&frame.bounds(), vec![frame.floor()], "auto", "auto").unwrap();
     assert_eq!(convention.units(), "mm");
     assert_eq!(convention.up(), "z");
     assert!(convention.units_detected() && convention.up_detected());
@@ -79,7 +81,8 @@ pub fn binary_parse_and_convert() {
     let frame = parse("dir/frame.ply", &binary_m_y_up());
     assert_eq!(frame.point_count(), 3);
     assert!(!frame.has_colors());
-    let convention = decide_convention(&frame.bounds(), "auto", "auto").unwrap();
+    let convention =
+        decide_convention(&frame.bounds(), vec![frame.floor()], "auto", "auto").unwrap();
     assert_eq!(
         (convention.units().as_str(), convention.up().as_str()),
         ("m", "y")
@@ -92,24 +95,77 @@ pub fn binary_parse_and_convert() {
     assert_eq!(frame.colors().to_vec(), grey.repeat(3));
 }
 
-/// The convention is decided from the union of every frame's bounds, and can be forced.
+/// The convention is decided from the union of every frame's bounds and the floor most frames
+/// show, and can be forced.
 pub fn sequence_convention() {
     // Two frames, each only half the person: only together are they 1.75 m tall.
     let bounds = [
         0.0, 0.0, 0.0, 400.0, 300.0, 900.0, 0.0, 0.0, 850.0, 400.0, 300.0, 1750.0,
     ];
-    let c = decide_convention(&bounds, "auto", "auto").unwrap();
+    let none = || vec![String::new(); 2];
+    let c = decide_convention(&bounds, none(), "auto", "auto").unwrap();
     assert_eq!((c.units().as_str(), c.up().as_str()), ("mm", "z"));
     assert!((c.height_m() - 1.75).abs() < 1e-6);
+    assert!(!c.describe().contains("floor"), "{}", c.describe());
 
-    let forced = decide_convention(&bounds, "cm", "y").unwrap();
+    // A floor across Y in most frames wins over the longer Z extent (a crouch on a wide floor).
+    let floors = vec!["y".to_string(), "y".to_string()];
+    let c = decide_convention(&bounds, floors, "auto", "auto").unwrap();
+    assert_eq!((c.up().as_str(), c.up_detected()), ("y", true));
+    assert!(c.describe().contains("from the floor"), "{}", c.describe());
+
+    let forced = decide_convention(&bounds, none(), "cm", "y").unwrap();
     assert_eq!((forced.units().as_str(), forced.up().as_str()), ("cm", "y"));
     assert!(!forced.units_detected() && !forced.up_detected());
     assert!(forced.describe().contains("forced"));
 
-    assert!(message(decide_convention(&bounds, "feet", "auto").unwrap_err()).contains("feet"));
-    assert!(message(decide_convention(&bounds[..5], "auto", "auto").unwrap_err()).contains("6"));
-    assert!(decide_convention(&[], "auto", "auto").is_err());
+    let bad = |floors: Vec<String>, units: &str, bounds: &[f32]| {
+        message(decide_convention(bounds, floors, units, "auto").unwrap_err())
+    };
+    assert!(bad(none(), "feet", &bounds).contains("feet"));
+    assert!(bad(vec![String::new()], "auto", &bounds[..5]).contains("6"));
+    assert!(bad(vec![String::new()], "auto", &bounds).contains("one floor per frame"));
+    assert!(bad(vec!["x".into(), String::new()], "auto", &bounds).contains("'x'"));
+    assert!(decide_convention(&[], Vec::new(), "auto", "auto").is_err());
+}
+
+/// An ascii scan in mm with +Z up of a person crouching (1.1 m tall) on a floor patch 1.6 m
+/// across: the floor tells the up axis where the extents alone would take the floor's depth.
+pub fn crouch_on_a_floor() {
+    let mut points = Vec::new();
+    for ring in 0..=55 {
+        for step in 0..126 {
+            let a = std::f32::consts::TAU * step as f32 / 126.0;
+            points.push([250.0 * a.cos(), 400.0 * a.sin(), ring as f32 * 20.0]);
+        }
+    }
+    for i in -20..=20 {
+        for k in -20..=20 {
+            let (x, y) = (i as f32 * 40.0, k as f32 * 40.0);
+            if x.hypot(y) <= 800.0 {
+                points.push([x, y, 0.0]);
+            }
+        }
+    }
+    let mut ply = format!(
+        "ply\nformat ascii 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\nend_header\n",
+        points.len()
+    );
+    for [x, y, z] in points {
+        ply.push_str(&format!("{x} {y} {z}\n"));
+    }
+    let frame = parse("crouch.ply", ply.as_bytes());
+    assert_eq!(frame.floor(), "z");
+    let c = decide_convention(&frame.bounds(), vec![frame.floor()], "auto", "auto").unwrap();
+    assert_eq!((c.units().as_str(), c.up().as_str()), ("mm", "z"));
+    assert!((c.height_m() - 1.1).abs() < 0.01, "{}", c.describe());
+    assert!(c.describe().contains("from the floor"), "{}", c.describe());
+    let without = decide_convention(&frame.bounds(), vec![String::new()], "auto", "auto").unwrap();
+    assert_eq!(
+        without.up(),
+        "y",
+        "the extents alone take the floor's depth for up"
+    );
 }
 
 /// Frames are taken in the natural order of their file names.
