@@ -238,3 +238,54 @@ fn bad_scans_fail_with_a_reason() {
         FitError::Cancelled
     );
 }
+
+/// A deep-squat scan from nothing: the standing hypotheses take it for a short person bent
+/// over; the crouch hypothesis (`InitOptions::crouch`) starts it crouching, much closer.
+#[test]
+fn a_deep_squat_is_initialised_crouching() {
+    let model = default_model();
+    let config = SynthConfig {
+        subject: "female-petite".into(),
+        seed: 4,
+        ..SynthConfig::scanned("soccer", "atu_squat", 12, 20_000)
+    };
+    let truth = Generator::new(model, config).unwrap().frame(8);
+    let body_points: Vec<DVec3> = truth
+        .scan
+        .positions
+        .iter()
+        .zip(&truth.scan.labels)
+        .filter(|(_, &label)| label != 2)
+        .map(|(p, _)| *p)
+        .collect();
+    let scan = FitScan::all_skin(&body_points).unwrap();
+    let init = |crouch| {
+        let options = InitOptions {
+            crouch,
+            ..InitOptions::default()
+        };
+        let (state, report) = initialise(
+            model,
+            &scan,
+            &options,
+            &mut Workspace::new(),
+            &mut NoProgress,
+        )
+        .unwrap();
+        let error = surface_rms_mm(model, &posed(model, &state), &truth.body);
+        (error, report)
+    };
+    let (crouched, report) = init(true);
+    let (standing, plain) = init(false);
+    eprintln!(
+        "deep squat: initialised {crouched:.2} mm with the crouch hypothesis (won: {}), {standing:.2} mm without",
+        report.crouched
+    );
+    assert!(report.crouched && !plain.crouched);
+    assert!(report.crouch_energy.is_some() && plain.crouch_energy.is_none());
+    // Measured: 8.3 mm against 16.0 (the model-only start; the free-form stages follow).
+    assert!(
+        crouched < 10.0 && crouched < 0.65 * standing,
+        "{crouched:.2} mm vs {standing:.2} mm"
+    );
+}

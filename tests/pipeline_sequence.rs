@@ -101,15 +101,20 @@ fn the_same_input_gives_the_same_result() {
 /// from 42 to 94 degrees. The model-only fits from the previous pose and from the automatic
 /// initialisation both end in a wrong body whose shape leaves the shape space; the recovery
 /// (the pose alone, the shape held) finds the squat.
+/// The sparse deep squat: soccer / A-T-U-squat, female-petite, 12 frames (frame 8 is the squat,
+/// reached from frame 7's hips at 42 degrees).
+fn sparse_squat(points: usize) -> SynthConfig {
+    SynthConfig {
+        subject: "female-petite".into(),
+        seed: 4,
+        ..SynthConfig::scanned("soccer", "atu_squat", 12, points)
+    }
+}
+
 #[test]
 fn a_large_pose_change_between_sparse_frames_is_recovered() {
     let model = default_model();
-    let config = SynthConfig {
-        subject: "female-petite".into(),
-        seed: 4,
-        ..SynthConfig::scanned("soccer", "atu_squat", 12, POINTS)
-    };
-    let truth = synthetic_frames(model, config, 7..9);
+    let truth = synthetic_frames(model, sparse_squat(POINTS), 7..9);
     let fit = |recovery| {
         let mut options = PipelineOptions::default();
         options.alignment.recovery = recovery;
@@ -131,17 +136,12 @@ fn a_large_pose_change_between_sparse_frames_is_recovered() {
 }
 
 /// A lone deep-squat scan on its floor patch, which is deeper than the crouching person is tall,
-/// is read upright in either up axis (the floor tells it, not the longer extent) and fitted. (At
-/// 20k points: sparser, the floor's ragged rim is trimmed off the bounds.)
+/// is read upright in either up axis (the floor tells it, not the longer extent), and fitted from
+/// a crouching start. (At 20k points: sparser, the floor's ragged rim is trimmed off the bounds.)
 #[test]
 fn a_lone_deep_squat_scan_is_read_upright_from_its_floor() {
     let model = default_model();
-    let config = SynthConfig {
-        subject: "female-petite".into(),
-        seed: 4,
-        ..SynthConfig::scanned("soccer", "atu_squat", 12, 4 * POINTS)
-    };
-    let truth = synthetic_frames(model, config, 8..9);
+    let truth = synthetic_frames(model, sparse_squat(4 * POINTS), 8..9);
     let (name, bytes) = truth.files().remove(0);
     let mut mesh = read_ply(&bytes).unwrap().mesh;
     let extent = Bounds::of_points_robust(&mesh.positions).unwrap().extent();
@@ -160,6 +160,9 @@ fn a_lone_deep_squat_scan_is_read_upright_from_its_floor() {
     );
     assert!((1.0..1.3).contains(&c.height_m), "{}", c.describe());
     assert_eq!(r.frames[0].status, FrameStatus::Fitted);
+    let error = error_mm(model, r.frames[0].body().unwrap(), &truth.frames[0].body);
+    eprintln!("lone deep squat: {error:.2} mm");
+    assert!(error < 8.0, "{error:.2} mm");
 
     for p in &mut mesh.positions {
         *p = UpAxis::Z.from_y_up(*p);

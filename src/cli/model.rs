@@ -27,7 +27,7 @@ pub enum ModelCommand {
         /// Shape coefficients, comma-separated (missing ones are zero).
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         beta: Vec<f64>,
-        /// A preset (rest, a-pose, t-pose, walk) or a JSON file
+        /// A preset (rest, a-pose, t-pose, walk, crouch) or a JSON file
         /// `{"pose": [[x,y,z] per joint] or [3J numbers], "translation": [x,y,z]}` (axis-angle, radians).
         #[arg(long, default_value = "rest")]
         pose: String,

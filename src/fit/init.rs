@@ -4,8 +4,8 @@
 //! units and up axis). Then: the floor and the height are read off the scan's vertical extent,
 //! the height sets beta along the model's height direction, several facing directions (yaw about
 //! +Y) are each tried with a short model-only fit on a small subsample, the lowest energy wins,
-//! and a longer model-only fit (beta, theta, translation) refines the coarse pose. Both fits use a
-//! two-way data term, scan-to-model (every point as skin) and model-to-scan (every third model
+//! a crouching body at that facing competes (a deep squat), and a longer model-only fit (beta,
+//! theta, translation) refines the coarse pose. Both fits use a two-way data term, scan-to-model (every point as skin) and model-to-scan (every third model
 //! vertex to its nearest scan point), with wide robust scales; the pose prior keeps the pose
 //! plausible. A result that does not explain the scan is an error naming the reason.
 
@@ -17,7 +17,9 @@ use super::scan::{quantile, FitScan, PointLabel};
 use super::solver::{minimize, Problem, SolverOptions, StageReport, Workspace};
 use super::variables::{FitState, FreeVariables};
 use crate::io::convention::PLAUSIBLE_HEIGHT_M;
+use crate::model::rotation::{axis_angle, rodrigues};
 use crate::model::shape::shaped_vertices;
+use crate::model::skinning::posed_vertices;
 use crate::model::BodyModel;
 use glam::DVec3;
 use std::ops::ControlFlow;
@@ -49,6 +51,11 @@ pub struct InitOptions {
     pub min_points: usize,
     /// What the coarse fit's body must meet to be accepted.
     pub acceptance: AgreementLimits,
+    /// Also try a crouching body (the `crouch` preset) at the facing the standing hypotheses
+    /// chose, its shape held in the short fit (freed, it explains a squat by a wrong body): a
+    /// deep-squat scan is otherwise taken for a short person bent over. A sequence's first frame
+    /// tries it; its restarts, which start from the previous frame's facing, do not.
+    pub crouch: bool,
     /// Weight (through g, Eq. 3) of labelled cloth points in the initialisation's all-skin
     /// fits, in [0, 1]: wide cloth such as a skirt otherwise drags the legs apart or into a
     /// squat. Scans without skin points (all cloth) weigh every point fully.
@@ -84,6 +91,7 @@ impl Default for InitOptions {
             },
             min_points: 300,
             acceptance: AgreementLimits::default(),
+            crouch: true,
             cloth_weight: 0.1,
         }
     }
@@ -98,8 +106,13 @@ pub struct InitReport {
     pub height: f64,
     /// Each hypothesis' yaw (radians) and energy after its short fit.
     pub hypotheses: Vec<(f64, f64)>,
+    /// The crouch hypothesis' energy after its short fit ([`InitOptions::crouch`]), at the
+    /// chosen yaw.
+    pub crouch_energy: Option<f64>,
     /// The chosen yaw.
     pub yaw: f64,
+    /// True when the crouch hypothesis won.
+    pub crouched: bool,
     /// How well the coarse fit's body explains the scan (on the coarse subsample).
     pub agreement: Option<ScanAgreement>,
     /// The stages run (hypotheses, then the coarse fit).
@@ -144,7 +157,7 @@ fn extreme_vertices(v: &[DVec3]) -> (usize, usize) {
 /// The facing of `state`: the yaw about +Y (radians, 0 facing +Z) of its root rotation, as
 /// [`InitOptions::yaw_offset`] takes it.
 pub fn facing_yaw(state: &FitState) -> f64 {
-    let forward = crate::model::rotation::rodrigues(state.pose.rotations[0]) * DVec3::Z;
+    let forward = rodrigues(state.pose.rotations[0]) * DVec3::Z;
     forward.x.atan2(forward.z)
 }
 
@@ -168,6 +181,37 @@ fn placed_state(model: &BodyModel, beta: &[f64], yaw: f64, floor: f64, centre: D
     state
 }
 
+/// The `crouch` preset at `yaw`, with the shape whose crouch is `height` tall, standing on
+/// `floor` with its horizontal centre at `centre`; `None` when the model lacks the joints.
+fn crouched_state(
+    model: &BodyModel,
+    height: f64,
+    yaw: f64,
+    floor: f64,
+    centre: DVec3,
+) -> Option<FitState> {
+    let crouch = crate::model::presets::preset_pose(model, "crouch")?;
+    let vertical_extent = |v: &[DVec3]| {
+        let (top, bottom) = extreme_vertices(v);
+        v[top].y - v[bottom].y
+    };
+    let mean_shape = vec![0.0; model.n_shape()];
+    let ratio = vertical_extent(&posed_vertices(model, &mean_shape, &crouch))
+        / vertical_extent(&shaped_vertices(model, &mean_shape));
+    let beta = beta_for_height(model, height / ratio.max(0.1));
+    let mut state = FitState::rest(model);
+    state.beta.copy_from_slice(&beta);
+    state.pose.rotations = crouch.rotations.clone();
+    state.pose.rotations[0] =
+        axis_angle(glam::DMat3::from_rotation_y(yaw) * rodrigues(crouch.rotations[0]));
+    // Placed by its posed vertices: the lowest on the floor, the mean over `centre`.
+    let v = posed_vertices(model, &beta, &state.pose);
+    let (_, bottom) = extreme_vertices(&v);
+    let mean = v.iter().copied().sum::<DVec3>() / v.len() as f64;
+    state.pose.translation = DVec3::new(centre.x - mean.x, floor - v[bottom].y, centre.z - mean.z);
+    Some(state)
+}
+
 /// An arm stance tried by the initialisation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum ArmStance {
@@ -184,7 +228,6 @@ fn with_arm(
     side: &str,
     stance: ArmStance,
 ) -> Option<FitState> {
-    use crate::model::rotation::{axis_angle, rodrigues};
     let sk = model.skeleton();
     let shoulder = sk.index_of(&format!("{side}_shoulder"))?;
     let elbow = sk.index_of(&format!("{side}_elbow"))?;
@@ -262,7 +305,9 @@ pub fn initialise(
         floor,
         height,
         hypotheses: Vec::new(),
+        crouch_energy: None,
         yaw: 0.0,
+        crouched: false,
         agreement: None,
         stages: Vec::new(),
     };
@@ -289,6 +334,31 @@ pub fn initialise(
         if best.as_ref().is_none_or(|(b, _)| e < *b) {
             report.yaw = yaw;
             best = Some((e, state));
+        }
+    }
+    if options.crouch {
+        let held = Problem {
+            model,
+            scan: &small,
+            objective,
+            free: FreeVariables::pose_only(model),
+            stage: FitStage::Orientation,
+        };
+        let solver = SolverOptions {
+            max_iterations: options.hypothesis_iterations,
+            ..SolverOptions::default()
+        };
+        // At the standing hypotheses' facing: the torso and head tell it in a crouch too.
+        let yaw = report.yaw;
+        if let Some(mut state) = crouched_state(model, height, yaw, floor, centre) {
+            let stage = minimize(&held, &mut state, &solver, ws, progress)?;
+            let e = stage.energies.total();
+            report.crouch_energy = Some(e);
+            report.stages.push(stage);
+            if best.as_ref().is_none_or(|(b, _)| e < *b) {
+                report.crouched = true;
+                best = Some((e, state));
+            }
         }
     }
     let (mut best_energy, mut state) = best.expect("at least one hypothesis");
@@ -320,9 +390,10 @@ pub fn initialise(
         }
     }
     let note = format!(
-        "facing: yaw {:.0} degrees chosen among {} hypotheses",
+        "facing: yaw {:.0} degrees{} chosen among {} hypotheses",
         report.yaw.to_degrees(),
-        n_hyp
+        if report.crouched { ", crouching," } else { "" },
+        n_hyp + usize::from(report.crouch_energy.is_some())
     );
     if progress.event(&FitEvent::Note(&note)) == ControlFlow::Break(()) {
         return Err(FitError::Cancelled);

@@ -129,6 +129,14 @@ impl FreeVariables {
         }
     }
 
+    /// Pose-only fit: theta and translation, beta held.
+    pub fn pose_only(model: &BodyModel) -> Self {
+        Self {
+            shape: false,
+            ..Self::model_only(model)
+        }
+    }
+
     /// The full single-frame fit of section 4.1: T_Est, beta, theta, translation.
     pub fn full(model: &BodyModel) -> Self {
         Self {
@@ -157,8 +165,7 @@ impl FreeVariables {
     pub fn tracking(model: &BodyModel) -> Self {
         Self {
             template: true,
-            shape: false,
-            ..Self::model_only(model)
+            ..Self::pose_only(model)
         }
     }
 

@@ -1,6 +1,7 @@
 //! Named poses built from a model's own rest skeleton, so they mean the same for an A-pose model
 //! and a T-pose one: `rest`, `a-pose` (straight arms 45 degrees below horizontal), `t-pose`
-//! (straight horizontal arms) and `walk` (a mid-stride pose).
+//! (straight horizontal arms), `walk` (a mid-stride pose) and `crouch` (a deep squat, arms
+//! reaching ahead).
 
 use super::kinematics::Pose;
 use super::rotation::{axis_angle, rodrigues};
@@ -8,7 +9,7 @@ use super::BodyModel;
 use glam::{DMat3, DQuat, DVec3};
 
 /// The preset names [`preset_pose`] knows.
-pub const PRESETS: [&str; 4] = ["rest", "a-pose", "t-pose", "walk"];
+pub const PRESETS: [&str; 5] = ["rest", "a-pose", "t-pose", "walk", "crouch"];
 
 /// The rotation taking unit direction `from` to `to` along the shortest arc.
 fn rotation_between(from: DVec3, to: DVec3) -> DMat3 {
@@ -69,6 +70,21 @@ pub fn preset_pose(model: &BodyModel, name: &str) -> Option<Pose> {
             set(&mut pose, "right_hip", DVec3::X * 15f64.to_radians());
             set(&mut pose, "right_knee", DVec3::X * 35f64.to_radians());
             set(&mut pose, "right_ankle", DVec3::X * 10f64.to_radians());
+        }
+        "crouch" => {
+            // The pelvis leaning forward by 0.45 rad, thighs forward to 21 degrees below
+            // horizontal, shins leaning forward, soles level, arms reaching ahead and down.
+            set(&mut pose, "pelvis", DVec3::X * 0.45);
+            for side in ["left", "right"] {
+                set(&mut pose, &format!("{side}_hip"), DVec3::X * -1.65);
+                set(&mut pose, &format!("{side}_knee"), DVec3::X * 1.7);
+                set(&mut pose, &format!("{side}_ankle"), DVec3::X * -0.5);
+            }
+            for (side, x) in [("left", 1.0), ("right", -1.0)] {
+                // Level in the chest's rest frame: the lean tips it down by 0.45 rad.
+                let ahead = DVec3::new(0.15 * x, 0.0, 1.0);
+                aim_arm(model, &mut pose, side, ahead, DMat3::IDENTITY);
+            }
         }
         _ => return None,
     }

@@ -265,6 +265,7 @@ fn from_previous(
         let init = InitOptions {
             yaw_hypotheses: o.restart_facings.max(1),
             yaw_offset: facing_yaw(prev),
+            crouch: false,
             ..InitOptions::default()
         };
         // A failed restart fails the start: that is what rejects a scan of no person (a
@@ -328,10 +329,7 @@ fn recovered(
 ) -> Result<(FitState, usize, f64), FitError> {
     let mut state = previous.model_only();
     let pose_only = Problem {
-        free: FreeVariables {
-            shape: false,
-            ..FreeVariables::model_only(model)
-        },
+        free: FreeVariables::pose_only(model),
         ..*problem
     };
     let solver = SolverOptions {
@@ -505,11 +503,7 @@ fn alternate(
     let o = &options.alignment;
     let floor = options.floor_under(scan);
     let sub = (o.subsample > 0 && o.subsample < scan.len()).then(|| scan.subsample(o.subsample));
-    let pose = FreeVariables {
-        template: false,
-        shape: false,
-        ..FreeVariables::model_only(model)
-    };
+    let pose = FreeVariables::pose_only(model);
     let mut iterations = 0;
     let mut energies = Energies::default();
     let rounds = plan.count.max(1);

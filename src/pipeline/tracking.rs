@@ -144,11 +144,7 @@ pub fn pose_on_fusion(
         model,
         scan: &sub,
         objective: options.pose_guard.apply(*objective, allowance.as_deref()),
-        free: FreeVariables {
-            template: false,
-            shape: false,
-            ..FreeVariables::tracking(model)
-        },
+        free: FreeVariables::pose_only(model),
         stage: TRACKING_POSE,
     };
     Ok(minimize(&problem, state, &o.pose_solver, ws, relay)?
