@@ -5,7 +5,8 @@
 //! `points=20000`, `labels=gt|cloth` (ground-truth skin/cloth labels, or every point cloth:
 //! the all-cloth mode), `floor=drop|cloth` (what the ground-truth floor and outlier points
 //! become), and the options: `sigma_fit`, `sigma_skin` (mm), `w_skin`, `w_out`, `w_fit`,
-//! `w_cpl`, `w_prior`, `model_points`, `sub_points`, `sub_iters`, `full_iters`.
+//! `w_cpl`, `w_prior`, `model_points`, `sub_points`, `sub_iters`, `full_iters`, `crouch=0|1`
+//! (the initialisation's crouch hypothesis).
 //! Prints, per scan, the paper's error (every ground-truth vertex to the result surface, mm)
 //! of the model-only and the full fit, the cloth inside fraction and the time.
 
@@ -150,6 +151,9 @@ fn main() {
     }
     if let Some(v) = num("yaw_hyp") {
         options.init.yaw_hypotheses = v as usize;
+    }
+    if let Some(v) = num("crouch") {
+        options.init.crouch = v != 0.0;
     }
     if let Some(v) = num("free_pose") {
         options.free_form_pose = v != 0.0;
