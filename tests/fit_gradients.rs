@@ -2,6 +2,7 @@
 //! finite differences of the energy, term by term, for every kind of unknown and for scan points
 //! whose closest feature is a face, an edge or a vertex.
 
+use bodyfuse::fit::prior_term::SHAPE_BOUND;
 use bodyfuse::fit::synthetic_scan::sample_surface;
 use bodyfuse::fit::*;
 use bodyfuse::geometry::{Feature, SurfaceIndex, TriMesh};
@@ -106,6 +107,7 @@ fn weights_only(w: impl Fn(&mut Weights)) -> Objective<'static> {
         coupling: 0.0,
         prior: 0.0,
         shape_prior: 0.0,
+        shape_bound: 0.0,
         model_to_scan: 0.0,
         floor: 0.0,
         foot_flat: 0.0,
@@ -245,6 +247,34 @@ fn skin_outside_fit_gradients_free_form() {
             &probe,
         );
     }
+    // The shape bound: free within SHAPE_BOUND standard deviations, a hinge beyond them (two
+    // components out, on either side).
+    let bound = weights_only(|w| w.shape_bound = 1.0);
+    assert_eq!(energies(bound).shape_prior, 0.0, "within the bound");
+    let mut far = state.clone();
+    far.beta[0] = SHAPE_BOUND + 2.0;
+    far.beta[3] = -SHAPE_BOUND - 1.5;
+    let mut ws = Workspace::new();
+    let problem = Problem {
+        model,
+        scan: &scan,
+        objective: bound,
+        free: FreeVariables::full(model),
+        stage: FitStage::FreeForm,
+    };
+    let beyond = ws.evaluate(&problem, &far).unwrap().shape_prior;
+    assert!(
+        (beyond - (2.0f64.powi(2) + 1.5f64.powi(2))).abs() < 1e-9,
+        "{beyond}"
+    );
+    check(
+        model,
+        &scan,
+        bound,
+        FreeVariables::full(model),
+        &far,
+        &probe,
+    );
 }
 
 #[test]

@@ -16,7 +16,8 @@ pub struct Energies {
     pub coupling: f64,
     /// `l_prior E_prior` (Eq. 6).
     pub prior: f64,
-    /// The optional shape prior `l_shape |beta|^2`.
+    /// The optional shape prior `l_shape |beta - mean|^2` with the shape bound
+    /// (`l_bound sum_k max(0, |beta_k| - SHAPE_BOUND)^2`).
     pub shape_prior: f64,
     /// The initialisation's model-to-scan term (model vertices to their nearest scan point).
     pub model_to_scan: f64,

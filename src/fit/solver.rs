@@ -222,7 +222,7 @@ impl Workspace {
             &state.beta,
             problem.objective.shape_mean,
             w.prior,
-            w.shape_prior,
+            [w.shape_prior, w.shape_bound],
         );
         if !e.is_finite() {
             return Err(FitError::Diverged);
@@ -270,7 +270,7 @@ impl Workspace {
             &state.beta,
             problem.objective.shape_mean,
             w.prior,
-            w.shape_prior,
+            [w.shape_prior, w.shape_bound],
             &mut v.prior_h,
             &mut v.prior_g,
         );

@@ -91,6 +91,7 @@ impl PipelineOptions {
             ("coupling", w.coupling),
             ("prior", w.prior),
             ("shape_prior", w.shape_prior),
+            ("shape_bound", w.shape_bound),
             ("floor", w.floor),
             ("foot_flat", w.foot_flat),
         ] {
@@ -380,7 +381,8 @@ impl Default for TrackingOptions {
 }
 
 /// Applies `--weights` overrides such as `skin=100,outside=100,fit=3,coupling=1,prior=0.01`
-/// (keys: skin, outside, fit, coupling or cpl, prior, shape_prior) to `weights`.
+/// (keys: skin, outside, fit, coupling or cpl, prior, shape_prior, shape_bound, floor,
+/// foot_flat) to `weights`.
 pub fn parse_weight_overrides(spec: &str, weights: &mut Weights) -> Result<(), String> {
     for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let (key, value) = item
@@ -400,11 +402,12 @@ pub fn parse_weight_overrides(spec: &str, weights: &mut Weights) -> Result<(), S
             "coupling" | "cpl" => &mut weights.coupling,
             "prior" => &mut weights.prior,
             "shape_prior" | "shape" => &mut weights.shape_prior,
+            "shape_bound" => &mut weights.shape_bound,
             "floor" => &mut weights.floor,
             "foot_flat" | "flat" => &mut weights.foot_flat,
             other => {
                 return Err(format!(
-                    "--weights: unknown key {other:?} (skin, outside, fit, coupling, prior, shape_prior, floor, foot_flat)"
+                    "--weights: unknown key {other:?} (skin, outside, fit, coupling, prior, shape_prior, shape_bound, floor, foot_flat)"
                 ))
             }
         };
