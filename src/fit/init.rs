@@ -79,7 +79,7 @@ impl Default for InitOptions {
                 coupling: 0.0,
                 prior: 1.0,
                 shape_prior: 0.1,
-                shape_bound: 1.0,
+                shape_bound: 0.0,
                 model_to_scan: 0.0,
                 floor: 0.0,
                 foot_flat: 0.0,

@@ -25,7 +25,8 @@ pub struct Weights {
     /// Weight of the shape bound `sum_k max(0, |beta_k| - B)^2` with `B` =
     /// [`SHAPE_BOUND`](super::prior_term::SHAPE_BOUND) standard deviations: free of cost
     /// within it, it keeps beta where the model's shape space holds bodies (an all-skin
-    /// alignment filling a wide skirt otherwise drove beta to 28-114 sd); 0 = off.
+    /// alignment filling a wide skirt drives beta to 28-114 sd); 0 = off, the default (on the
+    /// skirt it helps at 40k points and hurts at 150k: `docs/pipeline.md`).
     pub shape_bound: f64,
     /// Weight of the model-to-scan term (model vertex to nearest scan point, Geman-McClure):
     /// the initialisation's two-way term, and the pipeline's guard that keeps a model-only pose
@@ -47,7 +48,7 @@ impl Default for Weights {
             coupling: 1.0,
             prior: 0.003,
             shape_prior: 0.0,
-            shape_bound: 1.0,
+            shape_bound: 0.0,
             model_to_scan: 0.0,
             floor: 100.0,
             foot_flat: 100.0,
