@@ -312,23 +312,24 @@ pub fn initialise(
         agreement: None,
         stages: Vec::new(),
     };
+    // Every hypothesis (facing, crouch, arm stance) gets the same short fit on `small`.
+    let short_fit = |free| Problem {
+        model,
+        scan: &small,
+        objective,
+        free,
+        stage: FitStage::Orientation,
+    };
+    let short = SolverOptions {
+        max_iterations: options.hypothesis_iterations,
+        ..SolverOptions::default()
+    };
     let mut best: Option<(f64, FitState)> = None;
     let n_hyp = options.yaw_hypotheses.max(1);
     for h in 0..n_hyp {
         let yaw = options.yaw_offset + std::f64::consts::TAU * h as f64 / n_hyp as f64;
         let mut state = placed_state(model, &beta, yaw, floor, centre);
-        let problem = Problem {
-            model,
-            scan: &small,
-            objective,
-            free,
-            stage: FitStage::Orientation,
-        };
-        let solver = SolverOptions {
-            max_iterations: options.hypothesis_iterations,
-            ..SolverOptions::default()
-        };
-        let stage = minimize(&problem, &mut state, &solver, ws, progress)?;
+        let stage = minimize(&short_fit(free), &mut state, &short, ws, progress)?;
         let e = stage.energies.total();
         report.hypotheses.push((yaw, e));
         report.stages.push(stage);
@@ -338,21 +339,11 @@ pub fn initialise(
         }
     }
     if options.crouch {
-        let held = Problem {
-            model,
-            scan: &small,
-            objective,
-            free: FreeVariables::pose_only(model),
-            stage: FitStage::Orientation,
-        };
-        let solver = SolverOptions {
-            max_iterations: options.hypothesis_iterations,
-            ..SolverOptions::default()
-        };
-        // At the standing hypotheses' facing: the torso and head tell it in a crouch too.
-        let yaw = report.yaw;
-        if let Some(mut state) = crouched_state(model, height, yaw, floor, centre) {
-            let stage = minimize(&held, &mut state, &solver, ws, progress)?;
+        // At the standing hypotheses' facing (the torso and head tell it in a crouch too), with
+        // the shape held.
+        if let Some(mut state) = crouched_state(model, height, report.yaw, floor, centre) {
+            let held = short_fit(FreeVariables::pose_only(model));
+            let stage = minimize(&held, &mut state, &short, ws, progress)?;
             let e = stage.energies.total();
             report.crouch_energy = Some(e);
             report.stages.push(stage);
@@ -365,23 +356,12 @@ pub fn initialise(
     let (mut best_energy, mut state) = best.expect("at least one hypothesis");
     // Arm hypotheses: a raised or horizontal arm far from the rest pose's is out of the robust
     // terms' reach, so each arm also tries the T and the raised stance.
-    let solver = SolverOptions {
-        max_iterations: options.hypothesis_iterations,
-        ..SolverOptions::default()
-    };
     for side in ["left", "right"] {
         for stance in [ArmStance::Horizontal, ArmStance::Raised] {
             let Some(mut trial) = with_arm(model, &state, side, stance) else {
                 continue;
             };
-            let problem = Problem {
-                model,
-                scan: &small,
-                objective,
-                free,
-                stage: FitStage::Orientation,
-            };
-            let stage = minimize(&problem, &mut trial, &solver, ws, progress)?;
+            let stage = minimize(&short_fit(free), &mut trial, &short, ws, progress)?;
             let e = stage.energies.total();
             report.stages.push(stage);
             if e < best_energy {

@@ -425,6 +425,9 @@ mod tests {
         let mut w = Weights::default();
         parse_weight_overrides("fit=1, cpl=2,prior=0.1", &mut w).unwrap();
         assert_eq!((w.fit, w.coupling, w.prior, w.skin), (1.0, 2.0, 0.1, 100.0));
+        assert_eq!(w.shape_bound, 0.0, "the shape bound is off by default");
+        parse_weight_overrides("shape_bound=1", &mut w).unwrap();
+        assert_eq!(w.shape_bound, 1.0);
         for bad in ["fit", "fit=x", "speed=3", "fit=-1"] {
             assert!(parse_weight_overrides(bad, &mut w).is_err(), "{bad}");
         }
