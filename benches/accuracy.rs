@@ -9,7 +9,7 @@
 //!
 //! `cargo bench --bench accuracy -- [--quick] [--outfits a,b] [--motions a,b] [--frames N]
 //! [--points P] [--threads N] [--seed S] [--no-single] [--keep-floor]
-//! [--restart never|poor|always] [--no-recovery] [--pose-guard off|all-cloth|always] [--pose-guard-weight W]
+//! [--footwear auto|shoes|barefoot] [--restart never|poor|always] [--no-recovery] [--pose-guard off|all-cloth|always] [--pose-guard-weight W]
 //! [--pose-guard-slack METRES] [--alignment-rounds N]
 //! [--restart-facings N] [--model-only-points N] [--model-only-iterations N]
 //! [--shape-inertia W] [--json PATH]`
@@ -26,7 +26,9 @@
 #[path = "../tests/pipeline_common/mod.rs"]
 mod common;
 
-use bodyfuse::fit::{fit_single_frame, AgreementLimits, FitScan, NoProgress, SingleFrameOptions};
+use bodyfuse::fit::{
+    fit_single_frame, AgreementLimits, FitScan, Footwear, NoProgress, SingleFrameOptions,
+};
 use bodyfuse::model::default_model::default_model;
 use bodyfuse::model::{BodyModel, PosedBody};
 use bodyfuse::pipeline::parallel::for_each_frame;
@@ -51,6 +53,7 @@ struct Args {
     seed: u64,
     single: bool,
     keep_floor: bool,
+    footwear: Footwear,
     restart: Option<String>,
     recovery: bool,
     pose_guard: Option<String>,
@@ -76,6 +79,7 @@ fn parse_args() -> Args {
         seed: 0,
         single: true,
         keep_floor: false,
+        footwear: Footwear::Auto,
         restart: None,
         recovery: true,
         pose_guard: None,
@@ -109,6 +113,11 @@ fn parse_args() -> Args {
             "--seed" => a.seed = value().parse().expect("--seed S"),
             "--no-single" => a.single = false,
             "--keep-floor" => a.keep_floor = true,
+            "--footwear" => {
+                let v = value();
+                a.footwear = Footwear::parse(&v)
+                    .unwrap_or_else(|| panic!("--footwear auto|shoes|barefoot, not {v}"))
+            }
             "--restart" => a.restart = Some(value()),
             "--no-recovery" => a.recovery = false,
             "--pose-guard" => a.pose_guard = Some(value()),
@@ -131,7 +140,7 @@ fn parse_args() -> Args {
 
 /// Per frame: the single-frame fit's error and its model-only stage's error (mm).
 /// The fit drops the floor itself unless `keep_floor` (the points stay aligned with the labels).
-fn single_frames(model: &BodyModel, truth: &Synthetic, keep_floor: bool) -> Vec<(f64, f64)> {
+fn single_frames(model: &BodyModel, truth: &Synthetic, args: &Args) -> Vec<(f64, f64)> {
     let input = prepare_input(
         truth.sequence(),
         bodyfuse::io::convention::Choice::Auto,
@@ -139,8 +148,11 @@ fn single_frames(model: &BodyModel, truth: &Synthetic, keep_floor: bool) -> Vec<
         None,
     )
     .expect("synthetic input");
-    let mut options = SingleFrameOptions::default();
-    if keep_floor {
+    let mut options = SingleFrameOptions {
+        footwear: args.footwear,
+        ..SingleFrameOptions::default()
+    };
+    if args.keep_floor {
         options.floor_detection = None;
     }
     for_each_frame(input.frames.len(), &mut NoPipelineProgress, |k, _| {
@@ -211,7 +223,10 @@ fn run_pipeline(
     all_cloth: bool,
     args: &Args,
 ) -> (SequenceResult, common::Scores, f64) {
-    let mut options = PipelineOptions::default();
+    let mut options = PipelineOptions {
+        footwear: args.footwear,
+        ..PipelineOptions::default()
+    };
     if args.keep_floor {
         options.floor = None;
     }
@@ -314,7 +329,7 @@ fn main() {
             );
             let (single, model_only) = if args.single {
                 let t = Instant::now();
-                let s = single_frames(model, &truth, args.keep_floor);
+                let s = single_frames(model, &truth, &args);
                 let r = (mean(s.iter().map(|x| x.0)), mean(s.iter().map(|x| x.1)));
                 eprintln!(
                     "  single-frame {:.2} mm, model-only {:.2} mm ({:.0} s)",
@@ -355,7 +370,7 @@ fn main() {
     let report = json!({
         "benchmark": "bodyfuse accuracy (synthetic sequences, paper section 6.2 metric)",
         "frames": args.frames, "points": args.points, "threads": args.threads, "seed": args.seed,
-        "keep_floor": args.keep_floor, "restart": args.restart, "recovery": args.recovery,
+        "keep_floor": args.keep_floor, "footwear": args.footwear.name(), "restart": args.restart, "recovery": args.recovery,
         "pose_guard": args.pose_guard,
         "pose_guard_weight": args.pose_guard_weight, "pose_guard_slack": args.pose_guard_slack,
         "alignment_rounds": args.alignment_rounds, "restart_facings": args.restart_facings,

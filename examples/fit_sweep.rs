@@ -6,7 +6,8 @@
 //! the all-cloth mode), `floor=drop|cloth` (what the ground-truth floor and outlier points
 //! become), and the options: `sigma_fit`, `sigma_skin` (mm), `w_skin`, `w_out`, `w_fit`,
 //! `w_cpl`, `w_prior`, `model_points`, `sub_points`, `sub_iters`, `full_iters`, `crouch=0|1`
-//! (the initialisation's crouch hypothesis).
+//! (the initialisation's crouch hypothesis), `footwear=auto|shoes|barefoot`, `gaps=1` (print the feet's gap, `fit::footwear`, on
+//! the initialisation's, the model-only and the final body; -1: feet not seen).
 //! Prints, per scan, the paper's error (every ground-truth vertex to the result surface, mm)
 //! of the model-only and the full fit, the cloth inside fraction and the time.
 
@@ -128,6 +129,9 @@ fn main() {
     if let Some(v) = num("floor_margin") {
         options.floor_margin = (v >= 0.0).then_some(v * 1e-3);
     }
+    if let Some(v) = get("footwear") {
+        options.footwear = Footwear::parse(v).expect("footwear=auto|shoes|barefoot");
+    }
     if let Some(v) = num("w_floor") {
         options.weights.floor = v;
     }
@@ -227,6 +231,22 @@ fn main() {
             }
         };
         let seconds = watch.elapsed().as_secs_f64();
+        if get("gaps").is_some() {
+            let mut ws = Workspace::new();
+            let (init, _) =
+                initialise(model, &scan, &options.init, &mut ws, &mut NoProgress).unwrap();
+            let gap = |v: &[DVec3]| {
+                bodyfuse::fit::footwear::feet_gap(model, v, scan.points())
+                    .unwrap()
+                    .map_or(-1.0, |g| g * 1e3)
+            };
+            println!(
+                "  feet gap (mm): init {:.2}, model-only {:.2}, full {:.2}",
+                gap(&posed(model, &init)),
+                gap(&posed(model, &fit.model_only)),
+                gap(&fit.posed)
+            );
+        }
         if get("verbose").is_some() {
             let mut ws = Workspace::new();
             let (init, report) =

@@ -174,6 +174,13 @@ fn skin_outside_fit_gradients_free_form() {
         floor: Some(posed[lowest].y + 0.03),
         ..weights_only(|w| w.floor = 100.0)
     };
+    // A shoe's sole: the floor 1 cm under the lowest posed vertex (which no vertex reaches), the
+    // feet kept 5 cm above it, so only foot vertices are charged.
+    let shod_floor = Objective {
+        floor: Some(posed[lowest].y - 0.01),
+        sole: 0.05,
+        ..weights_only(|w| w.floor = 100.0)
+    };
     // The flat-foot term: both feet within reach of a floor at the lowest posed vertex.
     let foot_flat = Objective {
         floor: Some(posed[lowest].y),
@@ -189,6 +196,13 @@ fn skin_outside_fit_gradients_free_form() {
         };
         Workspace::new().evaluate(&problem, &state).unwrap()
     };
+    let shod = energies(shod_floor);
+    assert!(shod.floor > 0.0, "{shod:?}");
+    let barefoot = energies(Objective {
+        sole: 0.0,
+        ..shod_floor
+    });
+    assert_eq!(barefoot.floor, 0.0, "{barefoot:?}");
     let flat_energy = energies(foot_flat);
     assert!(flat_energy.foot_flat > 0.0, "{flat_energy:?}");
     // The model-to-scan term beyond an allowance: some vertices within theirs (free), some
@@ -220,6 +234,7 @@ fn skin_outside_fit_gradients_free_form() {
     for objective in [
         about_mean,
         floor,
+        shod_floor,
         foot_flat,
         beyond_allowance,
         weights_only(|w| w.skin = 100.0),

@@ -66,6 +66,13 @@ fn minimal_clothing_from_automatic_initialisation_under_2mm() {
             full < model_only,
             "{motion}: free-form {full:.2} vs model-only {model_only:.2}"
         );
+        // Bare feet: the scan hugs them, so they may reach its lowest points.
+        assert_eq!(
+            fit.footwear,
+            Footwear::Barefoot,
+            "{motion}: {:?}",
+            fit.feet_gap
+        );
         let init = fit.init.unwrap();
         let yaw_error = (init.yaw.to_degrees() - yaw_deg).rem_euclid(360.0);
         assert!(
@@ -98,6 +105,20 @@ fn clothed_body_stays_inside_the_cloth_and_beats_a_naive_fit() {
             floor.points >= floor_points * 9 / 10 && floor.points < floor_points + 400,
             "{outfit}: {} dropped, {floor_points} on the floor",
             floor.points
+        );
+        // Both outfits wear shoes, whose uppers stand off the feet: the feet keep a sole's
+        // height above the scan's lowest points.
+        let gap = fit.feet_gap.expect("the feet are seen");
+        assert_eq!(fit.footwear, Footwear::Shoes, "{outfit}: {gap}");
+        let lowest_scan = (truth.scan.positions.iter().zip(&truth.scan.labels))
+            .filter(|(_, &l)| l != 2)
+            .map(|(p, _)| p.y)
+            .fold(f64::INFINITY, f64::min);
+        let lowest_body = fit.posed.iter().map(|v| v.y).fold(f64::INFINITY, f64::min);
+        assert!(
+            lowest_body > lowest_scan + 0.5 * footwear::SHOE_SOLE,
+            "{outfit}: body {:.1} mm above the scan's lowest points",
+            (lowest_body - lowest_scan) * 1e3
         );
         let full = surface_rms_mm(model, &fit.posed, &truth.body);
         let model_only = surface_rms_mm(model, &posed(model, &fit.model_only), &truth.body);

@@ -66,6 +66,8 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
         "0:3:2",
         "--shape-inertia",
         "0.25",
+        "--footwear",
+        "barefoot",
     ]);
     assert!(ok, "{err}");
     for f in [
@@ -101,6 +103,9 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
     let p = &json["parameters"];
     assert_eq!(p["weights"]["foot_flat"], 100.0, "{p}");
     assert_eq!(p["floor_margin_mm"], 10.0, "{p}");
+    // The footwear given on the command line is used as is, with no gap measured.
+    assert_eq!(p["footwear"], "barefoot", "{p}");
+    assert!(p["feet_gap_mm"].is_null(), "{p}");
     assert!(p["fusion"]["refine_rounds"].is_u64(), "{p}");
     assert!(p["tracking"]["free_pose"].is_boolean(), "{p}");
     assert_eq!(p["alignment"]["shape_inertia"], 0.25, "{p}");

@@ -5,6 +5,7 @@
 
 mod pipeline_common;
 
+use bodyfuse::fit::{footwear, Footwear};
 use bodyfuse::io::convention::{Bounds, Choice, Units, UpAxis};
 use bodyfuse::io::ply::{read_ply, write_ply_to_vec, Format};
 use bodyfuse::model::default_model::default_model;
@@ -43,6 +44,10 @@ fn colour_segmentation_gives_accurate_detailed_bodies() {
     assert_eq!(r.segmentation_mode, "colour");
     assert!(r.skin_fraction > 0.05, "skin {:.3}", r.skin_fraction);
     assert!(r.frames.iter().all(|f| f.status == FrameStatus::Fitted));
+    // The t-shirt outfit's shoes are found on the first frame and kept for the sequence.
+    assert_eq!(r.options.footwear, Footwear::Shoes);
+    let gap = r.frames[0].alignment.as_ref().unwrap().feet_gap;
+    assert!(gap.is_some_and(|g| g > footwear::SHOE_GAP), "{gap:?}");
     // Each frame's floor is found and its points dropped before fitting.
     for (f, t) in r.frames.iter().zip(&truth().frames) {
         let on_floor = t.labels.iter().filter(|&&l| l == 2).count();

@@ -112,6 +112,10 @@ mod pipeline {
         );
         let kept = parse_fit_options(r#"{"effort":"preview","keepFloor":true}"#).unwrap();
         assert_eq!(kept.options.floor, None, "keepFloor keeps every point");
+        let shod = parse_fit_options(r#"{"footwear":"shoes"}"#).unwrap();
+        assert_eq!(shod.options.footwear, bodyfuse::fit::Footwear::Shoes);
+        let sandals = parse_fit_options(r#"{"footwear":"sandals"}"#).unwrap_err();
+        assert!(sandals.contains("footwear"), "{sandals}");
         assert!(
             settings.options.floor.is_some(),
             "the floor is dropped by default"

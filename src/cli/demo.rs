@@ -84,6 +84,7 @@ pub fn run(args: &DemoArgs) -> Result<(), String> {
         model: None,
         all_cloth: args.all_cloth,
         keep_floor: false,
+        footwear: bodyfuse::fit::Footwear::Auto,
         units: Choice::Auto,
         up: Choice::Auto,
         frames: FrameSelection::ALL,

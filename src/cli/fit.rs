@@ -4,6 +4,7 @@
 //! terminal and plain lines otherwise; bad files are reported by name and skipped; the exit status
 //! is non-zero only when nothing could be fitted.
 
+use bodyfuse::fit::Footwear;
 use bodyfuse::io::convention::{Choice, Units, UpAxis};
 use bodyfuse::io::scan::read_scan;
 use bodyfuse::io::sequence::collect_ply_files;
@@ -41,6 +42,11 @@ pub struct FitArgs {
     /// points dropped; kept, they count as cloth).
     #[arg(long)]
     pub keep_floor: bool,
+    /// What the feet wear: auto (decided on the first frame from how far the scan stands off
+    /// the feet), shoes (the feet keep 15 mm above the lowest scan points: a shoe's unseen sole)
+    /// or barefoot (bare feet or socks: they may reach the lowest points).
+    #[arg(long, default_value = "auto", value_parser = parse_footwear)]
+    pub footwear: Footwear,
     /// Length unit of the files: auto, mm, cm, dm or m.
     #[arg(long, default_value = "auto")]
     pub units: Choice<Units>,
@@ -251,12 +257,19 @@ fn summary(result: &SequenceResult, out: &Path) -> String {
     s
 }
 
+/// Reads `--footwear`.
+fn parse_footwear(text: &str) -> Result<Footwear, String> {
+    Footwear::parse(text)
+        .ok_or_else(|| format!("footwear {text:?}: expected auto, shoes or barefoot"))
+}
+
 /// Builds the pipeline options from the arguments.
 pub fn options(args: &FitArgs) -> Result<PipelineOptions, String> {
     let mut o = PipelineOptions {
         units: args.units,
         up: args.up,
         all_cloth: args.all_cloth,
+        footwear: args.footwear,
         ..PipelineOptions::default()
     };
     if args.keep_floor {

@@ -154,7 +154,12 @@ impl DataPass {
             // initialisation's one-way stage follows its two-way stage on the same pass).
             self.m2s_omega.clear();
         }
-        e.floor = floor_term(&self.posed.vertices, objective, &mut self.floor_rows);
+        e.floor = floor_term(
+            &self.posed.vertices,
+            &model.data().parts,
+            objective,
+            &mut self.floor_rows,
+        );
         // The soles are found on first use, so stages without the term never build them.
         e.foot_flat = if foot_flat_term::applies(objective) {
             let soles = self.soles.get_or_insert_with(|| FootSoles::new(model));

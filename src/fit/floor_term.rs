@@ -2,9 +2,11 @@
 //! over the posed body vertices v_i and a floor height f (+Y up), each vertex weighed like one
 //! data point. E_outside (Eq. 4) keeps the body inside the cloth that is seen, but nothing is seen
 //! under a shoe's sole or in the floor's shadow, so without it E_fit can drag the feet down
-//! through the sole (measured in `docs/fitting.md`).
+//! through the sole (measured in `docs/fitting.md`). The feet's vertices keep [`Objective::sole`]
+//! above f: a shoe's sole ([`super::footwear`]).
 
 use super::objective::Objective;
+use crate::model::parts::Part;
 
 /// One residual on a posed vertex's height: `offset = y - target` (metres), energy
 /// `weight offset^2` (the floor and flat-foot terms).
@@ -18,10 +20,12 @@ pub struct HeightRow {
     pub weight: f64,
 }
 
-/// The floor term of `vertices` (posed, +Y up) under `objective`, with the rows of the vertices
-/// below the floor written to `rows` (cleared first). Zero without a floor or weight.
+/// The floor term of `vertices` (posed, +Y up; `parts` per vertex) under `objective`, with the
+/// rows of the vertices below their floor (f, and f + [`Objective::sole`] for the feet) written
+/// to `rows` (cleared first). Zero without a floor or weight.
 pub fn floor_term(
     vertices: &[glam::DVec3],
+    parts: &[Part],
     objective: &Objective,
     rows: &mut Vec<HeightRow>,
 ) -> f64 {
@@ -35,8 +39,13 @@ pub fn floor_term(
     let n = vertices.len();
     let weight = objective.weights.floor * objective.normalisation.scale(n, n);
     let mut energy = 0.0;
-    for (i, v) in vertices.iter().enumerate() {
-        let depth = floor - v.y;
+    for (i, (v, part)) in vertices.iter().zip(parts).enumerate() {
+        let target = if part.is_foot() {
+            floor + objective.sole
+        } else {
+            floor
+        };
+        let depth = target - v.y;
         if depth > 0.0 {
             energy += weight * depth * depth;
             rows.push(HeightRow {

@@ -111,7 +111,7 @@ pub fn foot_flat_term(
         let top = (0..sole.vertices.len())
             .map(height)
             .fold(f64::NEG_INFINITY, f64::max);
-        if !(top - floor <= ON_FLOOR_REACH) {
+        if !(top - (floor + objective.sole) <= ON_FLOOR_REACH) {
             continue;
         }
         let rest = |k: usize| match objective.coupling {

@@ -5,7 +5,8 @@
 //!
 //! One file per job: whether a body explains a scan ([`agreement`]), the penalties ([`robust`]), the scan ([`scan`]), the skin weight g
 //! ([`skin_weight`]), one file per term ([`skin_term`], [`outside_term`], [`fit_term`],
-//! [`coupling_term`], [`prior_term`], [`floor_term`], [`foot_flat_term`], the initialisation's
+//! [`coupling_term`], [`prior_term`], [`floor_term`], [`foot_flat_term`] and the shoes it allows for
+//! ([`footwear`]), the initialisation's
 //! [`model_to_scan_term`]; the point terms share [`point_term`]), the data pass
 //! ([`correspondences`]), the posed-vertex system ([`vertex_system`]), the unknowns
 //! ([`variables`]), the normal equations ([`normal_equations`]), the sparse Cholesky
@@ -23,6 +24,7 @@ pub mod fit_term;
 pub mod floor_plane;
 pub mod floor_term;
 pub mod foot_flat_term;
+pub mod footwear;
 pub mod init;
 pub mod linear_solver;
 pub mod model_to_scan_term;
@@ -46,13 +48,15 @@ pub use agreement::{AgreementLimits, ScanAgreement};
 pub use energy::Energies;
 pub use error::FitError;
 pub use floor_plane::{detect_floor, FloorOptions, FloorPlane};
+pub use footwear::Footwear;
 pub use init::{facing_yaw, initialise, InitOptions, InitReport};
 pub use model_to_scan_term::coverage_allowance;
 pub use objective::{CouplingTarget, DataNormalisation, Objective, RobustScales, Weights};
 pub use progress::{FitEvent, FitStage, IterationReport, IterationTimings, NoProgress, Progress};
 pub use scan::{FitScan, PointLabel};
 pub use single_frame::{
-    fit_from_state, fit_single_frame, floor_below_scan, SingleFrameFit, SingleFrameOptions,
+    decide_footwear, fit_from_state, fit_single_frame, floor_below_scan, SingleFrameFit,
+    SingleFrameOptions,
 };
 pub use skin_weight::SkinWeightOptions;
 pub use solver::{minimize, Problem, SolverOptions, StageReport, StopReason, Workspace};

@@ -166,6 +166,9 @@ pub struct Objective<'a> {
     /// inside visible cloth only, and nothing is seen under a shoe's sole, so E_fit can drag
     /// feet down through it (`docs/fitting.md`) and the ankle is barely seen.
     pub floor: Option<f64>,
+    /// How far (metres) above [`Objective::floor`] the feet's vertices keep, and their soles lie
+    /// flat: a shoe's unseen sole ([`super::footwear`]); 0 lets bare feet reach the floor.
+    pub sole: f64,
     /// Per model vertex, how far (metres) it may lie from its nearest scan point before the
     /// model-to-scan term charges it (the residual is the distance beyond this; the pipeline's
     /// pose guard); `None`: every distance is charged. Not in the paper: see
@@ -187,6 +190,7 @@ impl Default for Objective<'_> {
             normalisation: DataNormalisation::default(),
             anchor: 0.0,
             floor: None,
+            sole: 0.0,
             model_to_scan_allowance: None,
             shape_mean: None,
         }

@@ -11,6 +11,7 @@ use super::agreement::{AgreementLimits, ScanAgreement};
 use super::energy::Energies;
 use super::error::FitError;
 use super::floor_plane::{FloorOptions, FloorPlane};
+use super::footwear::{feet_gap, Footwear};
 use super::init::{initialise, InitOptions, InitReport};
 use super::objective::{DataNormalisation, Objective, RobustScales, Weights};
 use super::progress::{FitEvent, FitStage, Progress};
@@ -54,6 +55,10 @@ pub struct SingleFrameOptions {
     /// The floor term's plane: this far (metres) below the scan's 0.1 % height quantile
     /// ([`floor_below_scan`]); `None`: no floor term.
     pub floor_margin: Option<f64>,
+    /// What the feet wear ([`super::footwear`]): shoes keep them a sole's height above the
+    /// scan's lowest points. `Auto` decides from the first body near the scan (the
+    /// initialisation's, or the given state's).
+    pub footwear: Footwear,
     /// How [`fit_single_frame`] finds a floor under the scan to drop; `None`: keep every point.
     pub floor_detection: Option<FloorOptions>,
     /// What the finished body must meet ([`ScanAgreement`]), measured on about
@@ -95,6 +100,7 @@ impl Default for SingleFrameOptions {
             },
             free_form_pose: false,
             floor_margin: Some(0.01),
+            footwear: Footwear::Auto,
             floor_detection: Some(FloorOptions::default()),
             acceptance: AgreementLimits::default(),
             acceptance_points: 20_000,
@@ -120,6 +126,11 @@ pub struct SingleFrameFit {
     pub agreement: ScanAgreement,
     /// The floor dropped from the scan (by [`fit_single_frame`]), if one was found.
     pub floor: Option<FloorPlane>,
+    /// What the feet were taken to wear (never `Auto`).
+    pub footwear: Footwear,
+    /// The gap (metres) between the scan around the feet and the body that decided `Auto`
+    /// ([`feet_gap`]); `None` when the footwear was given or the feet were not seen.
+    pub feet_gap: Option<f64>,
     /// What the initialisation found (`None` when started from a given state).
     pub init: Option<InitReport>,
     /// Every stage run, in order.
@@ -157,9 +168,25 @@ pub fn fit_single_frame(
     Ok(fit)
 }
 
+/// `footwear` decided for the body of `state` on `scan` (`Auto` from [`feet_gap`]), with the
+/// gap when it was measured.
+pub fn decide_footwear(
+    model: &BodyModel,
+    scan: &FitScan,
+    state: &FitState,
+    footwear: Footwear,
+) -> Result<(Footwear, Option<f64>), FitError> {
+    if footwear != Footwear::Auto {
+        return Ok((footwear, None));
+    }
+    let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose);
+    let gap = feet_gap(model, &posed.vertices, scan.points())?;
+    Ok((footwear.decide(gap), gap))
+}
+
 /// Fits one scan starting from `state` (model-only or free-form; e.g. the previous frame's),
 /// reusing `ws` (its symbolic factorisations carry over between frames). The scan is used as
-/// given (no floor detection). Fails with [`FitError::PoorFit`] when the finished body does not
+/// given (no floor detection); `Auto` footwear is decided from `state`'s body. Fails with [`FitError::PoorFit`] when the finished body does not
 /// explain it.
 pub fn fit_from_state(
     model: &BodyModel,
@@ -170,10 +197,12 @@ pub fn fit_from_state(
     progress: &mut dyn Progress,
 ) -> Result<SingleFrameFit, FitError> {
     state.check(model)?;
+    let (footwear, feet_gap) = decide_footwear(model, scan, &state, options.footwear)?;
     let objective = Objective {
         weights: options.weights,
         scales: options.scales,
         floor: options.floor_margin.map(|m| floor_below_scan(scan, m)),
+        sole: footwear.sole_above_floor(options.floor_margin.unwrap_or(0.0)),
         normalisation: options.normalisation,
         ..Objective::default()
     };
@@ -264,6 +293,8 @@ pub fn fit_from_state(
     Ok(SingleFrameFit {
         agreement,
         floor: None,
+        footwear,
+        feet_gap,
         posed: ws.data.posed.vertices.clone(),
         state: full,
         model_only: model_state,

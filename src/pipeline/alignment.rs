@@ -19,15 +19,18 @@ use super::error::PipelineError;
 use super::input::InputFrame;
 use super::options::{PipelineOptions, Recovery, Restart};
 use super::progress::{EventSink, FitRelay, PipelineEvent, PipelineStage};
+use crate::fit::footwear::SHOE_SOLE;
 use crate::fit::progress::Stopwatch;
 use crate::fit::{
-    facing_yaw, initialise, minimize, Energies, FitError, FitScan, FitStage, FitState,
-    FreeVariables, InitOptions, Objective, Problem, ScanAgreement, SolverOptions, Workspace,
+    decide_footwear, facing_yaw, initialise, minimize, Energies, FitError, FitScan, FitStage,
+    FitState, Footwear, FreeVariables, InitOptions, Objective, Problem, ScanAgreement,
+    SolverOptions, Workspace,
 };
 use crate::geometry::SurfaceIndex;
 use crate::model::shape::shaped_vertices;
 use crate::model::{BodyModel, PosedBody};
 use glam::DVec3;
+use std::borrow::Cow;
 
 /// How a frame's alignment was started.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -83,6 +86,11 @@ pub struct FrameAlignment {
     pub iterations: usize,
     /// Seconds it took.
     pub seconds: f64,
+    /// What the feet were taken to wear (decided on the first initialised frame when `Auto`).
+    pub footwear: Footwear,
+    /// The gap (metres) between the scan and the feet that decided it ([`feet_gap`]), on the
+    /// frame that decided.
+    pub feet_gap: Option<f64>,
 }
 
 /// The name the alignment's solver steps report.
@@ -97,6 +105,7 @@ pub fn align_sequence(
     sink: &mut EventSink,
 ) -> Result<Vec<Result<FrameAlignment, String>>, PipelineError> {
     let mut ws = Workspace::new();
+    let mut options = Cow::Borrowed(options);
     let mut out: Vec<Result<FrameAlignment, String>> = Vec::with_capacity(frames.len());
     let mut last: Option<usize> = None;
     for (k, frame) in frames.iter().enumerate() {
@@ -111,13 +120,19 @@ pub fn align_sequence(
         }
         let mut relay = FitRelay::new(PipelineStage::Alignment, Some(k), sink);
         let previous = last.and_then(|i| out[i].as_ref().ok());
-        let result = align_frame(model, frame, previous, options, &mut ws, &mut relay);
+        let result = align_frame(model, frame, previous, &options, &mut ws, &mut relay);
         if relay.cancelled {
             return Err(PipelineError::Cancelled);
         }
         let flow = match &result {
             Ok(a) => {
                 last = Some(k);
+                if options.footwear == Footwear::Auto {
+                    options.to_mut().footwear = a.footwear;
+                    if relay.note(footwear_note(&frame.name, a)).is_break() {
+                        return Err(PipelineError::Cancelled);
+                    }
+                }
                 relay.send(PipelineEvent::FrameFinished {
                     stage: PipelineStage::Alignment,
                     frame: k,
@@ -133,6 +148,20 @@ pub fn align_sequence(
         out.push(result);
     }
     Ok(out)
+}
+
+/// What the sequence's first initialised frame decided about the feet, for the progress.
+fn footwear_note(frame: &str, a: &FrameAlignment) -> String {
+    let gap = a.feet_gap.map_or("feet not seen".to_string(), |g| {
+        format!("scan {:.1} mm off the feet", g * 1e3)
+    });
+    match a.footwear {
+        Footwear::Shoes => format!(
+            "{frame}: shoes ({gap}): the feet keep {:.0} mm above the lowest scan points",
+            SHOE_SOLE * 1e3
+        ),
+        _ => format!("{frame}: bare feet or socks ({gap})"),
+    }
 }
 
 /// One frame: from `previous` (the last aligned frame) when given, re-initialised on failure,
@@ -197,11 +226,13 @@ fn align_frame(
     Ok(a)
 }
 
-/// A state after some solver steps, with the last step's energies and the iteration count.
+/// A state after some solver steps, with the last step's energies and the iteration count,
+/// and the footwear it was fitted with (and the gap that decided it).
 struct Fitted {
     state: FitState,
     energies: Energies,
     iterations: usize,
+    footwear: (Footwear, Option<f64>),
 }
 
 /// A frame's model-only start: the state, how it was found, its energy (the alignment's
@@ -354,8 +385,10 @@ fn from_scratch(
     ws: &mut Workspace,
     relay: &mut FitRelay,
 ) -> Result<(Fitted, f64), FitError> {
-    let o = &options.alignment;
     let (mut state, mut iterations) = initialised(model, scan, &InitOptions::default(), ws, relay)?;
+    let (footwear, feet_gap) = decide_footwear(model, scan, &state, options.footwear)?;
+    let options = &options.with_footwear(footwear);
+    let o = &options.alignment;
     let sub = scan.subsample(o.model_only_points);
     let plan = Rounds::first(options);
     let problem = model_only_problem(model, &sub, options.floor_under(scan), options, &plan.pull);
@@ -372,6 +405,7 @@ fn from_scratch(
         relay,
     )?;
     fit.iterations += iterations;
+    fit.footwear = (footwear, feet_gap);
     Ok((fit, energy))
 }
 
@@ -419,6 +453,7 @@ fn objective<'a>(
         scales: options.scales,
         anchor: options.anchor,
         floor,
+        sole: options.sole(),
         shape_mean: pull.mean.as_deref(),
         ..Objective::default()
     }
@@ -538,6 +573,7 @@ fn alternate(
         state,
         energies,
         iterations,
+        footwear: (options.footwear, None),
     })
 }
 
@@ -554,6 +590,7 @@ fn accept(
         state,
         energies,
         iterations,
+        footwear: (footwear, feet_gap),
     } = fit;
     let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
     let check = options.alignment.check_points;
@@ -580,6 +617,8 @@ fn accept(
         start_energy: f64::NAN,
         iterations,
         seconds: 0.0,
+        footwear,
+        feet_gap,
     })
 }
 

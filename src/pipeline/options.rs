@@ -4,8 +4,8 @@
 use super::fusion_scan::FusionScanOptions;
 use super::pose_guard::PoseGuard;
 use crate::fit::{
-    floor_below_scan, AgreementLimits, FitScan, FloorOptions, RobustScales, SkinWeightOptions,
-    SolverOptions, Weights,
+    floor_below_scan, AgreementLimits, FitScan, FloorOptions, Footwear, RobustScales,
+    SkinWeightOptions, SolverOptions, Weights,
 };
 use crate::io::convention::{Choice, Units, UpAxis};
 
@@ -25,6 +25,9 @@ pub struct PipelineOptions {
     /// (its 0.1 % height quantile, as in the single-frame fit): the body may not sink below it,
     /// and a foot that reaches it lies flat (the floor and flat-foot terms). `None`: neither.
     pub floor_margin: Option<f64>,
+    /// What the feet wear ([`crate::fit::footwear`]): in shoes they keep a sole's height above
+    /// the lowest scan points. `Auto` decides on the first initialised frame, for the sequence.
+    pub footwear: Footwear,
     /// Section 4.1's lambdas, used by every stage (the alignment has no cloth term, so only
     /// skin, coupling and prior matter there).
     pub weights: Weights,
@@ -60,6 +63,7 @@ impl Default for PipelineOptions {
             all_cloth: false,
             floor: Some(FloorOptions::default()),
             floor_margin: Some(0.01),
+            footwear: Footwear::Auto,
             weights: Weights::default(),
             anchor: 0.1,
             scales: RobustScales::default(),
@@ -79,6 +83,20 @@ impl PipelineOptions {
     /// The objective's floor under `scan` ([`PipelineOptions::floor_margin`]).
     pub fn floor_under(&self, scan: &FitScan) -> Option<f64> {
         self.floor_margin.map(|m| floor_below_scan(scan, m))
+    }
+
+    /// How far above the objective's floor the feet keep ([`crate::fit::Objective::sole`]).
+    pub fn sole(&self) -> f64 {
+        self.footwear
+            .sole_above_floor(self.floor_margin.unwrap_or(0.0))
+    }
+
+    /// These options with `footwear` (the sequence's decision).
+    pub fn with_footwear(&self, footwear: Footwear) -> Self {
+        Self {
+            footwear,
+            ..self.clone()
+        }
     }
 
     /// Checks ranges; the message names the setting.

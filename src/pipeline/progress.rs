@@ -194,6 +194,12 @@ impl<'a, 'b> FitRelay<'a, 'b> {
         flow
     }
 
+    /// Sends a note about this relay's frame.
+    pub fn note(&mut self, text: String) -> ControlFlow<()> {
+        let (stage, frame) = (self.stage, self.frame);
+        self.send(PipelineEvent::Note { stage, frame, text })
+    }
+
     /// Sends a warning about this relay's frame.
     pub fn warn(&mut self, message: String) -> ControlFlow<()> {
         let frame = self.frame;

@@ -165,6 +165,9 @@ pub fn fit_sequence_with(
     }
     let aligned_state =
         |k: usize| -> &FrameAlignment { alignments[k].as_ref().expect("aligned frames only") };
+    // The footwear the alignment decided holds for every later stage (and the result).
+    let decided = aligned_state(aligned[0]).footwear;
+    let options = &options.with_footwear(decided);
 
     // Segmentation (section 4).
     let stage = PipelineStage::Segmentation;

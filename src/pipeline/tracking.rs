@@ -118,6 +118,7 @@ pub fn tracking_objective<'a>(
         coupling: CouplingTarget::Fixed(&fusion.template),
         anchor: options.anchor,
         floor,
+        sole: options.sole(),
         ..Objective::default()
     }
 }

@@ -1,6 +1,7 @@
-//! The fit options the worker passes as JSON: `allCloth`, `keepFloor`, `units`, `up`, `frames`, `effort`
-//! and `weights`, turned into the core's [`PipelineOptions`] and [`FrameSelection`].
+//! The fit options the worker passes as JSON: `allCloth`, `keepFloor`, `footwear`, `units`, `up`,
+//! `frames`, `effort` and `weights`, turned into the core's [`PipelineOptions`] and [`FrameSelection`].
 
+use crate::fit::Footwear;
 use crate::io::convention::Choice;
 use crate::pipeline::{parse_weight_overrides, Budget, FrameSelection, PipelineOptions};
 use serde::Deserialize;
@@ -13,6 +14,8 @@ struct FitOptionsJson {
     all_cloth: bool,
     /// Keep each scan's floor points (dropped by default).
     keep_floor: bool,
+    /// `auto` (default), `shoes` or `barefoot` (as `bodyfuse fit --footwear`).
+    footwear: Option<String>,
     /// `auto` (default), `mm`, `cm`, `dm` or `m`.
     units: Option<String>,
     /// `auto` (default), `y` or `z`.
@@ -52,6 +55,11 @@ pub fn parse_fit_options(json: &str) -> Result<FitSettings, String> {
     };
     if o.keep_floor {
         options.floor = None;
+    }
+    if let Some(f) = &o.footwear {
+        options.footwear = Footwear::parse(f).ok_or_else(|| {
+            format!("fit options: footwear: unknown value {f:?} (expected auto, shoes or barefoot)")
+        })?;
     }
     match o.effort.as_deref().unwrap_or("full") {
         "full" => {}
