@@ -67,6 +67,21 @@ impl FloorPlane {
         self.normal.dot(p - self.point)
     }
 
+    /// The plane's height under the feet of `points` (what stood on it, the floor's points
+    /// dropped): at the horizontal centre of the lowest 2 % of them.
+    pub fn ground_under(&self, points: &[DVec3]) -> f64 {
+        let n = self.normal;
+        if points.is_empty() || n.y.abs() < 1e-6 {
+            return self.point.y;
+        }
+        let mut heights: Vec<f64> = points.iter().map(|p| p.y).collect();
+        let k = heights.len() / 50;
+        let (_, &mut low, _) = heights.select_nth_unstable_by(k, f64::total_cmp);
+        let feet: Vec<DVec3> = points.iter().copied().filter(|p| p.y <= low).collect();
+        let centre = feet.iter().sum::<DVec3>() / feet.len() as f64;
+        self.point.y - (n.x * (centre.x - self.point.x) + n.z * (centre.z - self.point.z)) / n.y
+    }
+
     /// Whether `p` lies on the floor or below it (to be dropped before fitting).
     pub fn is_floor(&self, p: DVec3) -> bool {
         self.height_of(p) < self.tolerance
@@ -184,6 +199,8 @@ mod tests {
 
     /// A box-shaped "person" (0.4 x 1.7 x 0.3 m) standing on y = `floor`, plus optionally a
     /// floor disc of radius `radius` around it, both with +-2 mm noise.
+    use crate::fit::scan::FitScan;
+
     fn scene(floor: f64, radius: Option<f64>, tilt: f64) -> Vec<DVec3> {
         let mut rng = SplitMix::new(7);
         let mut pts = Vec::new();
@@ -241,6 +258,28 @@ mod tests {
         let expected = DVec3::new(-tilt, 1.0, 0.0).normalize();
         assert!(plane.normal.dot(expected) > 0.9995, "{plane:?}");
         assert!(plane.height_of(DVec3::new(0.5, 0.5 * tilt, 0.0)).abs() < 0.003);
+        // The ground under what stands on it: the plane's height under its lowest points,
+        // wherever they stand on the slope (a post at x = 0.5).
+        let post: Vec<DVec3> = (0..1000)
+            .map(|i| DVec3::new(0.5, 0.5 * tilt + 0.012 + i as f64 * 1.7e-3, 0.0))
+            .collect();
+        let ground = plane.ground_under(&post);
+        assert!((ground - 0.5 * tilt).abs() < 0.003, "{ground}");
+    }
+
+    #[test]
+    fn a_scan_without_its_floor_stands_on_it() {
+        let pts = scene(0.3, Some(0.7), 0.0);
+        let scan = FitScan::all_skin(&pts).unwrap();
+        assert_eq!(scan.ground(), None);
+        let (rest, plane) = scan
+            .without_floor(&FloorOptions::default())
+            .expect("a floor");
+        let ground = rest.ground().expect("the dropped floor's height");
+        assert!((ground - 0.3).abs() < 0.003, "{ground}");
+        // Its lowest points went with the floor's: they stand above the ground by its tolerance.
+        assert!(rest.height_quantile(0.001) > ground + 0.5 * plane.tolerance);
+        assert_eq!(rest.subsample(500).ground(), Some(ground));
     }
 
     #[test]

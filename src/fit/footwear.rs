@@ -12,6 +12,8 @@ use glam::DVec3;
 use serde::Serialize;
 
 use super::error::FitError;
+use super::scan::FitScan;
+use super::single_frame::floor_below_scan;
 use crate::geometry::{SurfaceIndex, TriMesh};
 use crate::model::BodyModel;
 
@@ -73,12 +75,17 @@ impl Footwear {
         }
     }
 
-    /// How far (metres) above an objective's floor that lies `floor_margin` below the scan's
-    /// lowest points the feet keep ([`super::Objective::sole`]): to [`SHOE_SOLE`] above those
-    /// points in shoes, else 0 (and 0 while undecided).
-    pub fn sole_above_floor(self, floor_margin: f64) -> f64 {
+    /// How far (metres) above the objective's floor, `floor_margin` below `scan`'s lowest points
+    /// ([`floor_below_scan`]), the feet keep ([`super::Objective::sole`]): in shoes, to
+    /// [`SHOE_SOLE`] above the ground the scan stood on ([`FitScan::ground`]: a dropped floor,
+    /// which took the soles' lowest points with it), else above its lowest points; 0 otherwise
+    /// (and while undecided).
+    pub fn sole_above_floor(self, scan: &FitScan, floor_margin: f64) -> f64 {
         match self {
-            Self::Shoes => floor_margin + SHOE_SOLE,
+            Self::Shoes => {
+                let ground = scan.ground().unwrap_or_else(|| floor_below_scan(scan, 0.0));
+                (ground + SHOE_SOLE - floor_below_scan(scan, floor_margin)).max(0.0)
+            }
             Self::Auto | Self::Barefoot => 0.0,
         }
     }
@@ -183,8 +190,23 @@ mod tests {
         }
         assert_eq!(Footwear::parse("auto"), Some(Footwear::Auto));
         assert_eq!(Footwear::parse("sandals"), None);
-        assert_eq!(Footwear::Shoes.sole_above_floor(0.01), 0.01 + SHOE_SOLE);
-        assert_eq!(Footwear::Barefoot.sole_above_floor(0.01), 0.0);
-        assert_eq!(Footwear::Auto.sole_above_floor(0.01), 0.0);
+        // Shoes keep the feet SHOE_SOLE above the scan's lowest points, or above the floor it
+        // stood on when that floor was dropped.
+        let points: Vec<DVec3> = (0..1000)
+            .map(|i| DVec3::new(0.0, 0.02 + i as f64 * 1e-3, 0.0))
+            .collect();
+        let scan = FitScan::all_skin(&points).unwrap();
+        let floor = floor_below_scan(&scan, 0.01);
+        let lowest = floor_below_scan(&scan, 0.0);
+        let raised = Footwear::Shoes.sole_above_floor(&scan, 0.01);
+        assert!(
+            (floor + raised - (lowest + SHOE_SOLE)).abs() < 1e-12,
+            "{raised}"
+        );
+        let on_floor = scan.clone().with_ground(Some(0.0));
+        let raised = Footwear::Shoes.sole_above_floor(&on_floor, 0.01);
+        assert!((floor + raised - SHOE_SOLE).abs() < 1e-12, "{raised}");
+        assert_eq!(Footwear::Barefoot.sole_above_floor(&scan, 0.01), 0.0);
+        assert_eq!(Footwear::Auto.sole_above_floor(&on_floor, 0.01), 0.0);
     }
 }

@@ -36,6 +36,8 @@ pub struct FitScan {
     point_weights: Vec<f64>,
     /// For each stored point, its index in the caller's input.
     source: Vec<u32>,
+    /// Height (metres) of the floor the scan stood on, when that floor's points were dropped.
+    ground: Option<f64>,
 }
 
 impl FitScan {
@@ -58,6 +60,7 @@ impl FitScan {
             skin_weights: Vec::with_capacity(points.len()),
             point_weights: Vec::with_capacity(points.len()),
             source: Vec::with_capacity(points.len()),
+            ground: None,
         };
         for i in order {
             let p = points[i as usize];
@@ -178,22 +181,42 @@ impl FitScan {
             skin_weights: picks.iter().map(|&i| self.skin_weights[i]).collect(),
             point_weights: picks.iter().map(|&i| self.point_weights[i]).collect(),
             source: picks.iter().map(|&i| self.source[i]).collect(),
+            ground: self.ground,
         }
     }
 
-    /// The scan without the points on a floor detected under it ([`detect_floor`]), and that
-    /// floor; `None` when none is seen. Labels, weights and source indices follow.
+    /// Height (metres) of the floor the scan stood on, when that floor's points were dropped
+    /// ([`FitScan::without_floor`], [`FitScan::with_ground`]): what a shoe stands on, though
+    /// its lowest points went with the floor's.
+    pub fn ground(&self) -> Option<f64> {
+        self.ground
+    }
+
+    /// The same scan standing on a floor at height `ground` (metres; see [`FitScan::ground`]).
+    pub fn with_ground(mut self, ground: Option<f64>) -> Self {
+        self.ground = ground;
+        self
+    }
+
+    /// The scan without the points on a floor detected under it ([`detect_floor`]), standing on
+    /// that floor ([`FitScan::ground`]), and the floor; `None` when none is seen. Labels, weights
+    /// and source indices follow.
     pub fn without_floor(&self, options: &FloorOptions) -> Option<(FitScan, FloorPlane)> {
         let floor = detect_floor(&self.points, options)?;
         let keep: Vec<usize> = (0..self.points.len())
             .filter(|&i| !floor.is_floor(self.points[i]))
             .collect();
-        (!keep.is_empty()).then(|| (self.select(&keep), floor))
+        (!keep.is_empty()).then(|| {
+            let rest = self.select(&keep);
+            let ground = floor.ground_under(rest.points());
+            (rest.with_ground(Some(ground)), floor)
+        })
     }
 
     /// The same points moved by `f` (e.g. a change of frame), re-sorted in Morton order.
     pub fn map_points(&self, f: impl Fn(DVec3) -> DVec3) -> Result<FitScan, FitError> {
         let moved: Vec<DVec3> = self.points.iter().map(|&p| f(p)).collect();
+        // A floor's height means nothing in the new frame: `out` stands on none.
         let mut out = FitScan::new(&moved, Some(&self.labels))?;
         out.skin_weights = out
             .source

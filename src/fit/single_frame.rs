@@ -202,7 +202,9 @@ pub fn fit_from_state(
         weights: options.weights,
         scales: options.scales,
         floor: options.floor_margin.map(|m| floor_below_scan(scan, m)),
-        sole: footwear.sole_above_floor(options.floor_margin.unwrap_or(0.0)),
+        sole: options
+            .floor_margin
+            .map_or(0.0, |m| footwear.sole_above_floor(scan, m)),
         normalisation: options.normalisation,
         ..Objective::default()
     };

@@ -175,7 +175,9 @@ fn align_frame(
     relay: &mut FitRelay,
 ) -> Result<FrameAlignment, String> {
     let clock = Stopwatch::start();
-    let scan = FitScan::all_skin(&frame.points).map_err(|e| e.to_string())?;
+    let scan = FitScan::all_skin(&frame.points)
+        .map_err(|e| e.to_string())?
+        .with_ground(frame.ground);
     let mut first_failure = None;
     if let Some(prev) = previous {
         let plan = Rounds::after(&prev.state, options);
@@ -269,7 +271,7 @@ fn from_previous(
     let prev = &previous.state;
     let mut state = prev.model_only();
     let sub = scan.subsample(o.model_only_points);
-    let problem = model_only_problem(model, &sub, options.floor_under(scan), options, pull);
+    let problem = model_only_problem(model, &sub, scan, options, pull);
     let report = minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?;
     let mut iterations = report.iterations.len();
     let mut energy = report.energies.total();
@@ -391,7 +393,7 @@ fn from_scratch(
     let o = &options.alignment;
     let sub = scan.subsample(o.model_only_points);
     let plan = Rounds::first(options);
-    let problem = model_only_problem(model, &sub, options.floor_under(scan), options, &plan.pull);
+    let problem = model_only_problem(model, &sub, scan, options, &plan.pull);
     let report = minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?;
     iterations += report.iterations.len();
     let energy = report.energies.total();
@@ -422,38 +424,35 @@ fn initialised(
     Ok((state, iterations))
 }
 
-/// The model-only step (beta, theta, translation) of the alignment's objective on `sub`.
+/// The model-only step (beta, theta, translation) of the alignment's objective on `sub`, a
+/// subsample of the frame's `scan`.
 fn model_only_problem<'a>(
     model: &'a BodyModel,
     sub: &'a FitScan,
-    floor: Option<f64>,
+    scan: &FitScan,
     options: &PipelineOptions,
     pull: &'a ShapePull,
 ) -> Problem<'a> {
     Problem {
         model,
         scan: sub,
-        objective: objective(options, floor, pull),
+        objective: objective(options, scan, pull),
         free: FreeVariables::model_only(model),
         stage: ALIGNMENT_STEP,
     }
 }
 
 /// The single-frame objective (every point skin here) with the pipeline's weights, on the
-/// frame's `floor`, with the shape prior of `pull`.
-fn objective<'a>(
-    options: &PipelineOptions,
-    floor: Option<f64>,
-    pull: &'a ShapePull,
-) -> Objective<'a> {
+/// floor under the frame's `scan`, with the shape prior of `pull`.
+fn objective<'a>(options: &PipelineOptions, scan: &FitScan, pull: &'a ShapePull) -> Objective<'a> {
     let mut weights = options.weights;
     weights.shape_prior = pull.weight;
     Objective {
         weights,
         scales: options.scales,
         anchor: options.anchor,
-        floor,
-        sole: options.sole(),
+        floor: options.floor_under(scan),
+        sole: options.sole_over(scan),
         shape_mean: pull.mean.as_deref(),
         ..Objective::default()
     }
@@ -536,7 +535,6 @@ fn alternate(
         state = state.with_free_form(model);
     }
     let o = &options.alignment;
-    let floor = options.floor_under(scan);
     let sub = (o.subsample > 0 && o.subsample < scan.len()).then(|| scan.subsample(o.subsample));
     let pose = FreeVariables::pose_only(model);
     let mut iterations = 0;
@@ -560,7 +558,7 @@ fn alternate(
             let problem = Problem {
                 model,
                 scan: points,
-                objective: objective(options, floor, &plan.pull),
+                objective: objective(options, scan, &plan.pull),
                 free,
                 stage: ALIGNMENT_STEP,
             };

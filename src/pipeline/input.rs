@@ -98,6 +98,8 @@ pub struct InputFrame {
     pub colours: Option<Vec<[u8; 4]>>,
     /// The floor found under the scan, whose points (`FloorPlane::points`) were dropped.
     pub floor: Option<FloorPlane>,
+    /// That floor's height under the feet (`FloorPlane::ground_under`; see `FitScan::ground`).
+    pub ground: Option<f64>,
 }
 
 /// The input stage's result.
@@ -192,12 +194,14 @@ pub fn prepare_input(
                 retain_marked(c, &keep);
             }
         }
+        let ground = plane.as_ref().map(|p| p.ground_under(&points));
         frames.push(InputFrame {
             index,
             name: scan.name,
             stem,
             points,
             colours,
+            ground,
             floor: plane,
         });
     }

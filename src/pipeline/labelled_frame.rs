@@ -14,6 +14,8 @@ use glam::DVec3;
 pub struct LabelledFrame<'a> {
     /// The scan points (internal frame).
     pub points: &'a [DVec3],
+    /// The height of the dropped floor they stood on (`FitScan::ground`).
+    pub ground: Option<f64>,
     /// Skin or cloth per point.
     pub labels: &'a [PointLabel],
     /// Skin or cloth per alignment vertex.
@@ -31,7 +33,7 @@ impl LabelledFrame<'_> {
         skin_weight: &SkinWeightOptions,
         subsample: Option<usize>,
     ) -> Result<FitScan, FitError> {
-        let mut scan = FitScan::new(self.points, Some(self.labels))?;
+        let mut scan = FitScan::new(self.points, Some(self.labels))?.with_ground(self.ground);
         if let Some(count) = subsample {
             scan = scan.subsample(count);
         }

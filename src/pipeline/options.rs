@@ -85,10 +85,10 @@ impl PipelineOptions {
         self.floor_margin.map(|m| floor_below_scan(scan, m))
     }
 
-    /// How far above the objective's floor the feet keep ([`crate::fit::Objective::sole`]).
-    pub fn sole(&self) -> f64 {
-        self.footwear
-            .sole_above_floor(self.floor_margin.unwrap_or(0.0))
+    /// How far above that floor the feet keep under `scan` ([`crate::fit::Objective::sole`]).
+    pub fn sole_over(&self, scan: &FitScan) -> f64 {
+        self.floor_margin
+            .map_or(0.0, |m| self.footwear.sole_above_floor(scan, m))
     }
 
     /// These options with `footwear` (the sequence's decision).

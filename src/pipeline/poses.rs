@@ -32,7 +32,7 @@ pub fn body_pose(
         weights: options.weights,
         scales: options.scales,
         floor: options.floor_under(&scan),
-        sole: options.sole(),
+        sole: options.sole_over(&scan),
         ..Objective::default()
     };
     let problem = Problem {

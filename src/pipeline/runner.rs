@@ -216,6 +216,7 @@ pub fn fit_sequence_with(
         .enumerate()
         .map(|(j, &k)| LabelledFrame {
             points: &frames[k].points,
+            ground: frames[k].ground,
             labels: &labels.points[j],
             vertex_labels: &labels.vertices[j],
             alignment: aligned_state(k),

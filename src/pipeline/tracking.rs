@@ -57,7 +57,7 @@ pub fn track_frame(
 ) -> Result<TrackedFrame, FitError> {
     let clock = Stopwatch::start();
     let mut scan = frame.weighted_scan(model, &options.skin_weight, None)?;
-    let objective = tracking_objective(fusion, options.floor_under(&scan), options);
+    let objective = tracking_objective(fusion, &scan, options);
     let o = &options.tracking;
     let mut ws = Workspace::new();
     let mut state = on_fusion(fusion, pose);
@@ -104,10 +104,10 @@ fn on_fusion(fusion: &FusionShape, pose: &Pose) -> FitState {
 
 /// The objective of Eq. 8: section 4.1's terms with E_cpl coupled to `T_Fu` at
 /// [`TrackingOptions::coupling_scale`](super::TrackingOptions) times lambda_cpl, on the
-/// frame's `floor`.
+/// floor under the frame's `scan`.
 pub fn tracking_objective<'a>(
     fusion: &'a FusionShape,
-    floor: Option<f64>,
+    scan: &FitScan,
     options: &PipelineOptions,
 ) -> Objective<'a> {
     let mut weights = options.weights;
@@ -117,8 +117,8 @@ pub fn tracking_objective<'a>(
         scales: options.scales,
         coupling: CouplingTarget::Fixed(&fusion.template),
         anchor: options.anchor,
-        floor,
-        sole: options.sole(),
+        floor: options.floor_under(scan),
+        sole: options.sole_over(scan),
         ..Objective::default()
     }
 }
@@ -166,7 +166,7 @@ pub fn fusion_pose(
 ) -> Result<Pose, FitError> {
     let scan = frame.weighted_scan(model, &options.skin_weight, None)?;
     let mut state = on_fusion(fusion, pose);
-    let objective = tracking_objective(fusion, options.floor_under(&scan), options);
+    let objective = tracking_objective(fusion, &scan, options);
     pose_on_fusion(
         model,
         &scan,
