@@ -43,7 +43,7 @@ pub struct FitArgs {
     #[arg(long)]
     pub keep_floor: bool,
     /// What the feet wear: auto (decided on the first frame from how far the scan stands off
-    /// the feet), shoes (the feet keep 15 mm above the lowest scan points: a shoe's unseen sole)
+    /// the feet), shoes (the feet keep 15 mm above the floor they stand on: a shoe's unseen sole)
     /// or barefoot (bare feet or socks: they may reach the lowest points).
     #[arg(long, default_value = "auto", value_parser = parse_footwear)]
     pub footwear: Footwear,

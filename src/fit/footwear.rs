@@ -2,14 +2,13 @@
 //! and nothing says where the foot inside ends. Left to the data terms, the fit term drags the
 //! feet down into the sole and the legs lengthen to follow them (under long trousers the whole
 //! body stands 2 cm too tall: `docs/fitting.md`). A shod foot keeps a sole's height above the
-//! scan's lowest points instead.
+//! ground instead: the floor the scan stood on when it was dropped, else the scan's lowest points.
 //!
 //! Whether the feet wear shoes is read off a fitted body: a shoe's upper stands several millimetres
 //! off the foot, socks and bare skin hug it. The median distance from the scan points around the
 //! feet to the body says which ([`feet_gap`]).
 
 use glam::DVec3;
-use serde::Serialize;
 
 use super::error::FitError;
 use super::scan::FitScan;
@@ -22,7 +21,7 @@ use crate::model::BodyModel;
 /// the scanner's noise (`docs/fitting.md` gives the measured gaps).
 pub const SHOE_GAP: f64 = 0.004;
 
-/// The height (metres) a shod foot keeps above the scan's lowest points: less than a common
+/// The height (metres) a shod foot keeps above the ground: less than a common
 /// shoe's sole (15-30 mm), so a thin sole costs little and a thick one is partly allowed for.
 pub const SHOE_SOLE: f64 = 0.015;
 
@@ -33,15 +32,14 @@ const MIN_FOOT_POINTS: usize = 30;
 const FOOT_BOX_REACH: f64 = 0.05;
 
 /// What the feet wear, for the floor they stand on.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Footwear {
     /// Decided from the first fitted body ([`feet_gap`] against [`SHOE_GAP`]).
     #[default]
     Auto,
-    /// Shoes: the feet keep [`SHOE_SOLE`] above the lowest scan points.
+    /// Shoes: the feet keep [`SHOE_SOLE`] above the ground.
     Shoes,
-    /// Bare feet or socks: the feet may reach the lowest scan points.
+    /// Bare feet or socks: the feet may reach the ground.
     Barefoot,
 }
 

@@ -4,7 +4,8 @@
 //! (Fig. 3), then minimise the single-frame objective over T_Est and beta at that pose (E_fit at
 //! its narrow scale), first on a subsample, then on every point. Points on a floor detected under
 //! the scan are dropped first ([`super::floor_plane`]); a floor plane under the scan's lowest
-//! points keeps the feet from sinking through unseen soles. A finished body that does not explain
+//! points keeps the body from sinking through it, and feet in shoes keep a sole's height above
+//! the ground ([`super::footwear`]). A finished body that does not explain
 //! the scan ([`super::agreement`]) is an error, not a result.
 
 use super::agreement::{AgreementLimits, ScanAgreement};

@@ -157,7 +157,7 @@ fn footwear_note(frame: &str, a: &FrameAlignment) -> String {
     });
     match a.footwear {
         Footwear::Shoes => format!(
-            "{frame}: shoes ({gap}): the feet keep {:.0} mm above the lowest scan points",
+            "{frame}: shoes ({gap}): the feet keep {:.0} mm above the floor",
             SHOE_SOLE * 1e3
         ),
         _ => format!("{frame}: bare feet or socks ({gap})"),

@@ -26,7 +26,7 @@ pub struct PipelineOptions {
     /// and a foot that reaches it lies flat (the floor and flat-foot terms). `None`: neither.
     pub floor_margin: Option<f64>,
     /// What the feet wear ([`crate::fit::footwear`]): in shoes they keep a sole's height above
-    /// the lowest scan points. `Auto` decides on the first initialised frame, for the sequence.
+    /// the floor they stand on. `Auto` decides on the first initialised frame, for the sequence.
     pub footwear: Footwear,
     /// Section 4.1's lambdas, used by every stage (the alignment has no cloth term, so only
     /// skin, coupling and prior matter there).
