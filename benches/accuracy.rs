@@ -113,11 +113,7 @@ fn parse_args() -> Args {
             "--seed" => a.seed = value().parse().expect("--seed S"),
             "--no-single" => a.single = false,
             "--keep-floor" => a.keep_floor = true,
-            "--footwear" => {
-                let v = value();
-                a.footwear = Footwear::parse(&v)
-                    .unwrap_or_else(|| panic!("--footwear auto|shoes|barefoot, not {v}"))
-            }
+            "--footwear" => a.footwear = value().parse().unwrap_or_else(|e| panic!("{e}")),
             "--restart" => a.restart = Some(value()),
             "--no-recovery" => a.recovery = false,
             "--pose-guard" => a.pose_guard = Some(value()),

@@ -130,7 +130,7 @@ fn main() {
         options.floor_margin = (v >= 0.0).then_some(v * 1e-3);
     }
     if let Some(v) = get("footwear") {
-        options.footwear = Footwear::parse(v).expect("footwear=auto|shoes|barefoot");
+        options.footwear = v.parse().expect("footwear=auto|shoes|barefoot");
     }
     if let Some(v) = num("w_floor") {
         options.weights.floor = v;

@@ -45,7 +45,7 @@ pub struct FitArgs {
     /// What the feet wear: auto (decided on the first frame from how far the scan stands off
     /// the feet), shoes (the feet keep 15 mm above the floor they stand on: a shoe's unseen sole)
     /// or barefoot (bare feet or socks: they may reach the lowest points).
-    #[arg(long, default_value = "auto", value_parser = parse_footwear)]
+    #[arg(long, default_value = "auto")]
     pub footwear: Footwear,
     /// Length unit of the files: auto, mm, cm, dm or m.
     #[arg(long, default_value = "auto")]
@@ -255,12 +255,6 @@ fn summary(result: &SequenceResult, out: &Path) -> String {
         );
     }
     s
-}
-
-/// Reads `--footwear`.
-fn parse_footwear(text: &str) -> Result<Footwear, String> {
-    Footwear::parse(text)
-        .ok_or_else(|| format!("footwear {text:?}: expected auto, shoes or barefoot"))
 }
 
 /// Builds the pipeline options from the arguments.

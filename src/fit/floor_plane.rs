@@ -197,10 +197,10 @@ fn least_squares_plane(points: &[DVec3]) -> Option<(DVec3, DVec3)> {
 mod tests {
     use super::*;
 
-    /// A box-shaped "person" (0.4 x 1.7 x 0.3 m) standing on y = `floor`, plus optionally a
-    /// floor disc of radius `radius` around it, both with +-2 mm noise.
     use crate::fit::scan::FitScan;
 
+    /// A box-shaped "person" (0.4 x 1.7 x 0.3 m) standing on y = `floor`, plus optionally a
+    /// floor disc of radius `radius` around it, both with +-2 mm noise.
     fn scene(floor: f64, radius: Option<f64>, tilt: f64) -> Vec<DVec3> {
         let mut rng = SplitMix::new(7);
         let mut pts = Vec::new();

@@ -8,6 +8,8 @@
 //! off the foot, socks and bare skin hug it. The median distance from the scan points around the
 //! feet to the body says which ([`feet_gap`]).
 
+use std::str::FromStr;
+
 use glam::DVec3;
 
 use super::error::FitError;
@@ -44,17 +46,7 @@ pub enum Footwear {
 }
 
 impl Footwear {
-    /// Parses `auto`, `shoes` or `barefoot`.
-    pub fn parse(text: &str) -> Option<Self> {
-        match text {
-            "auto" => Some(Self::Auto),
-            "shoes" => Some(Self::Shoes),
-            "barefoot" => Some(Self::Barefoot),
-            _ => None,
-        }
-    }
-
-    /// The name [`Footwear::parse`] reads.
+    /// The name its [`FromStr`] reads.
     pub fn name(self) -> &'static str {
         match self {
             Self::Auto => "auto",
@@ -72,19 +64,54 @@ impl Footwear {
             decided => decided,
         }
     }
+}
 
-    /// How far (metres) above the objective's floor, `floor_margin` below `scan`'s lowest points
-    /// ([`floor_below_scan`]), the feet keep ([`super::Objective::sole`]): in shoes, to
-    /// [`SHOE_SOLE`] above the ground the scan stood on ([`FitScan::ground`]: a dropped floor,
-    /// which took the soles' lowest points with it), else above its lowest points; 0 otherwise
-    /// (and while undecided).
-    pub fn sole_above_floor(self, scan: &FitScan, floor_margin: f64) -> f64 {
-        match self {
-            Self::Shoes => {
-                let ground = scan.ground().unwrap_or_else(|| floor_below_scan(scan, 0.0));
-                (ground + SHOE_SOLE - floor_below_scan(scan, floor_margin)).max(0.0)
-            }
-            Self::Auto | Self::Barefoot => 0.0,
+impl FromStr for Footwear {
+    type Err = String;
+
+    /// Reads `auto`, `shoes` or `barefoot`.
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text {
+            "auto" => Ok(Self::Auto),
+            "shoes" => Ok(Self::Shoes),
+            "barefoot" => Ok(Self::Barefoot),
+            _ => Err(format!(
+                "footwear {text:?}: expected auto, shoes or barefoot"
+            )),
+        }
+    }
+}
+
+/// The objective's floor under a scan and how far above it the feet keep
+/// ([`super::Objective::floor`], [`super::Objective::sole`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ground {
+    /// `floor_margin` below the scan's lowest points ([`floor_below_scan`]); `None`: no floor.
+    pub floor: Option<f64>,
+    /// In shoes, up to [`SHOE_SOLE`] above the ground the scan stood on ([`FitScan::ground`]: a
+    /// dropped floor, which took the soles' lowest points with it), else above its lowest
+    /// points; 0 barefoot, undecided or without a floor.
+    pub sole: f64,
+}
+
+impl Ground {
+    /// The floor and the feet's height above it under `scan` for `footwear`.
+    pub fn under(scan: &FitScan, floor_margin: Option<f64>, footwear: Footwear) -> Self {
+        let Some(margin) = floor_margin else {
+            return Self {
+                floor: None,
+                sole: 0.0,
+            };
+        };
+        let lowest = floor_below_scan(scan, 0.0);
+        let floor = lowest - margin;
+        let sole = match footwear {
+            Footwear::Shoes => (scan.ground().unwrap_or(lowest) + SHOE_SOLE - floor).max(0.0),
+            Footwear::Auto | Footwear::Barefoot => 0.0,
+        };
+        Self {
+            floor: Some(floor),
+            sole,
         }
     }
 }
@@ -184,27 +211,36 @@ mod tests {
         for given in [Footwear::Shoes, Footwear::Barefoot] {
             assert_eq!(given.decide(Some(0.0)), given);
             assert_eq!(given.decide(Some(1.0)), given);
-            assert_eq!(Footwear::parse(given.name()), Some(given));
+            assert_eq!(given.name().parse(), Ok(given));
         }
-        assert_eq!(Footwear::parse("auto"), Some(Footwear::Auto));
-        assert_eq!(Footwear::parse("sandals"), None);
+        assert_eq!("auto".parse(), Ok(Footwear::Auto));
+        let sandals = "sandals".parse::<Footwear>().unwrap_err();
+        assert!(sandals.contains("sandals"), "{sandals}");
         // Shoes keep the feet SHOE_SOLE above the scan's lowest points, or above the floor it
         // stood on when that floor was dropped.
         let points: Vec<DVec3> = (0..1000)
             .map(|i| DVec3::new(0.0, 0.02 + i as f64 * 1e-3, 0.0))
             .collect();
         let scan = FitScan::all_skin(&points).unwrap();
-        let floor = floor_below_scan(&scan, 0.01);
         let lowest = floor_below_scan(&scan, 0.0);
-        let raised = Footwear::Shoes.sole_above_floor(&scan, 0.01);
+        let shod = Ground::under(&scan, Some(0.01), Footwear::Shoes);
+        let floor = shod.floor.unwrap();
+        assert!((floor - (lowest - 0.01)).abs() < 1e-12, "{shod:?}");
         assert!(
-            (floor + raised - (lowest + SHOE_SOLE)).abs() < 1e-12,
-            "{raised}"
+            (floor + shod.sole - (lowest + SHOE_SOLE)).abs() < 1e-12,
+            "{shod:?}"
         );
         let on_floor = scan.clone().with_ground(Some(0.0));
-        let raised = Footwear::Shoes.sole_above_floor(&on_floor, 0.01);
-        assert!((floor + raised - SHOE_SOLE).abs() < 1e-12, "{raised}");
-        assert_eq!(Footwear::Barefoot.sole_above_floor(&scan, 0.01), 0.0);
-        assert_eq!(Footwear::Auto.sole_above_floor(&on_floor, 0.01), 0.0);
+        let shod = Ground::under(&on_floor, Some(0.01), Footwear::Shoes);
+        assert!(
+            (shod.floor.unwrap() + shod.sole - SHOE_SOLE).abs() < 1e-12,
+            "{shod:?}"
+        );
+        for bare in [Footwear::Barefoot, Footwear::Auto] {
+            let g = Ground::under(&on_floor, Some(0.01), bare);
+            assert_eq!((g.floor, g.sole), (Some(floor), 0.0));
+        }
+        let none = Ground::under(&scan, None, Footwear::Shoes);
+        assert_eq!((none.floor, none.sole), (None, 0.0));
     }
 }

@@ -12,7 +12,7 @@ use super::agreement::{AgreementLimits, ScanAgreement};
 use super::energy::Energies;
 use super::error::FitError;
 use super::floor_plane::{FloorOptions, FloorPlane};
-use super::footwear::{feet_gap, Footwear};
+use super::footwear::{feet_gap, Footwear, Ground};
 use super::init::{initialise, InitOptions, InitReport};
 use super::objective::{DataNormalisation, Objective, RobustScales, Weights};
 use super::progress::{FitEvent, FitStage, Progress};
@@ -57,7 +57,7 @@ pub struct SingleFrameOptions {
     /// ([`floor_below_scan`]); `None`: no floor term.
     pub floor_margin: Option<f64>,
     /// What the feet wear ([`super::footwear`]): shoes keep them a sole's height above the
-    /// scan's lowest points. `Auto` decides from the first body near the scan (the
+    /// ground. `Auto` decides from the first body near the scan (the
     /// initialisation's, or the given state's).
     pub footwear: Footwear,
     /// How [`fit_single_frame`] finds a floor under the scan to drop; `None`: keep every point.
@@ -187,8 +187,8 @@ pub fn decide_footwear(
 
 /// Fits one scan starting from `state` (model-only or free-form; e.g. the previous frame's),
 /// reusing `ws` (its symbolic factorisations carry over between frames). The scan is used as
-/// given (no floor detection); `Auto` footwear is decided from `state`'s body. Fails with [`FitError::PoorFit`] when the finished body does not
-/// explain it.
+/// given (no floor detection); `Auto` footwear is decided from `state`'s body. Fails with
+/// [`FitError::PoorFit`] when the finished body does not explain it.
 pub fn fit_from_state(
     model: &BodyModel,
     scan: &FitScan,
@@ -199,13 +199,12 @@ pub fn fit_from_state(
 ) -> Result<SingleFrameFit, FitError> {
     state.check(model)?;
     let (footwear, feet_gap) = decide_footwear(model, scan, &state, options.footwear)?;
+    let ground = Ground::under(scan, options.floor_margin, footwear);
     let objective = Objective {
         weights: options.weights,
         scales: options.scales,
-        floor: options.floor_margin.map(|m| floor_below_scan(scan, m)),
-        sole: options
-            .floor_margin
-            .map_or(0.0, |m| footwear.sole_above_floor(scan, m)),
+        floor: ground.floor,
+        sole: ground.sole,
         normalisation: options.normalisation,
         ..Objective::default()
     };

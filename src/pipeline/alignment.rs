@@ -19,7 +19,7 @@ use super::error::PipelineError;
 use super::input::InputFrame;
 use super::options::{PipelineOptions, Recovery, Restart};
 use super::progress::{EventSink, FitRelay, PipelineEvent, PipelineStage};
-use crate::fit::footwear::SHOE_SOLE;
+use crate::fit::footwear::{Ground, SHOE_SOLE};
 use crate::fit::progress::Stopwatch;
 use crate::fit::{
     decide_footwear, facing_yaw, initialise, minimize, Energies, FitError, FitScan, FitStage,
@@ -436,23 +436,23 @@ fn model_only_problem<'a>(
     Problem {
         model,
         scan: sub,
-        objective: objective(options, scan, pull),
+        objective: objective(options, options.ground_under(scan), pull),
         free: FreeVariables::model_only(model),
         stage: ALIGNMENT_STEP,
     }
 }
 
 /// The single-frame objective (every point skin here) with the pipeline's weights, on the
-/// floor under the frame's `scan`, with the shape prior of `pull`.
-fn objective<'a>(options: &PipelineOptions, scan: &FitScan, pull: &'a ShapePull) -> Objective<'a> {
+/// frame's `ground`, with the shape prior of `pull`.
+fn objective<'a>(options: &PipelineOptions, ground: Ground, pull: &'a ShapePull) -> Objective<'a> {
     let mut weights = options.weights;
     weights.shape_prior = pull.weight;
     Objective {
         weights,
         scales: options.scales,
         anchor: options.anchor,
-        floor: options.floor_under(scan),
-        sole: options.sole_over(scan),
+        floor: ground.floor,
+        sole: ground.sole,
         shape_mean: pull.mean.as_deref(),
         ..Objective::default()
     }
@@ -535,6 +535,7 @@ fn alternate(
         state = state.with_free_form(model);
     }
     let o = &options.alignment;
+    let ground = options.ground_under(scan);
     let sub = (o.subsample > 0 && o.subsample < scan.len()).then(|| scan.subsample(o.subsample));
     let pose = FreeVariables::pose_only(model);
     let mut iterations = 0;
@@ -558,7 +559,7 @@ fn alternate(
             let problem = Problem {
                 model,
                 scan: points,
-                objective: objective(options, scan, &plan.pull),
+                objective: objective(options, ground, &plan.pull),
                 free,
                 stage: ALIGNMENT_STEP,
             };

@@ -3,9 +3,10 @@
 
 use super::fusion_scan::FusionScanOptions;
 use super::pose_guard::PoseGuard;
+use crate::fit::footwear::Ground;
 use crate::fit::{
-    floor_below_scan, AgreementLimits, FitScan, FloorOptions, Footwear, RobustScales,
-    SkinWeightOptions, SolverOptions, Weights,
+    AgreementLimits, FitScan, FloorOptions, Footwear, RobustScales, SkinWeightOptions,
+    SolverOptions, Weights,
 };
 use crate::io::convention::{Choice, Units, UpAxis};
 
@@ -80,15 +81,10 @@ impl Default for PipelineOptions {
 }
 
 impl PipelineOptions {
-    /// The objective's floor under `scan` ([`PipelineOptions::floor_margin`]).
-    pub fn floor_under(&self, scan: &FitScan) -> Option<f64> {
-        self.floor_margin.map(|m| floor_below_scan(scan, m))
-    }
-
-    /// How far above that floor the feet keep under `scan` ([`crate::fit::Objective::sole`]).
-    pub fn sole_over(&self, scan: &FitScan) -> f64 {
-        self.floor_margin
-            .map_or(0.0, |m| self.footwear.sole_above_floor(scan, m))
+    /// The objective's floor under `scan` ([`PipelineOptions::floor_margin`]) and the feet's
+    /// height above it ([`PipelineOptions::footwear`]).
+    pub fn ground_under(&self, scan: &FitScan) -> Ground {
+        Ground::under(scan, self.floor_margin, self.footwear)
     }
 
     /// These options with `footwear` (the sequence's decision).

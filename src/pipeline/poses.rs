@@ -28,11 +28,12 @@ pub fn body_pose(
     let scan = frame.weighted_scan(model, &options.skin_weight, Some(o.points))?;
     let mut state = frame.alignment.state.model_only();
     let allowance = options.pose_guard.allowance(model, &state, &scan)?;
+    let ground = options.ground_under(&scan);
     let objective = Objective {
         weights: options.weights,
         scales: options.scales,
-        floor: options.floor_under(&scan),
-        sole: options.sole_over(&scan),
+        floor: ground.floor,
+        sole: ground.sole,
         ..Objective::default()
     };
     let problem = Problem {

@@ -110,6 +110,7 @@ pub fn tracking_objective<'a>(
     scan: &FitScan,
     options: &PipelineOptions,
 ) -> Objective<'a> {
+    let ground = options.ground_under(scan);
     let mut weights = options.weights;
     weights.coupling *= options.tracking.coupling_scale;
     Objective {
@@ -117,8 +118,8 @@ pub fn tracking_objective<'a>(
         scales: options.scales,
         coupling: CouplingTarget::Fixed(&fusion.template),
         anchor: options.anchor,
-        floor: options.floor_under(scan),
-        sole: options.sole_over(scan),
+        floor: ground.floor,
+        sole: ground.sole,
         ..Objective::default()
     }
 }

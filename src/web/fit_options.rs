@@ -1,7 +1,6 @@
 //! The fit options the worker passes as JSON: `allCloth`, `keepFloor`, `footwear`, `units`, `up`,
 //! `frames`, `effort` and `weights`, turned into the core's [`PipelineOptions`] and [`FrameSelection`].
 
-use crate::fit::Footwear;
 use crate::io::convention::Choice;
 use crate::pipeline::{parse_weight_overrides, Budget, FrameSelection, PipelineOptions};
 use serde::Deserialize;
@@ -57,9 +56,7 @@ pub fn parse_fit_options(json: &str) -> Result<FitSettings, String> {
         options.floor = None;
     }
     if let Some(f) = &o.footwear {
-        options.footwear = Footwear::parse(f).ok_or_else(|| {
-            format!("fit options: footwear: unknown value {f:?} (expected auto, shoes or barefoot)")
-        })?;
+        options.footwear = f.parse().map_err(|e| format!("fit options: {e}"))?;
     }
     match o.effort.as_deref().unwrap_or("full") {
         "full" => {}
