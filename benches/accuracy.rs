@@ -63,6 +63,7 @@ struct Args {
     restart_facings: Option<usize>,
     shape_inertia: Option<f64>,
     fusion_fit: Option<f64>,
+    tracking_coupling: Option<f64>,
     model_only_iterations: Option<usize>,
     model_only_points: Option<usize>,
     json: std::path::PathBuf,
@@ -89,6 +90,7 @@ fn parse_args() -> Args {
         restart_facings: None,
         shape_inertia: None,
         fusion_fit: None,
+        tracking_coupling: None,
         model_only_iterations: None,
         model_only_points: None,
         json: std::path::Path::new(&target).join("accuracy.json"),
@@ -123,6 +125,7 @@ fn parse_args() -> Args {
             "--restart-facings" => a.restart_facings = Some(value().parse().expect("N")),
             "--shape-inertia" => a.shape_inertia = Some(value().parse().expect("W")),
             "--fusion-fit" => a.fusion_fit = Some(value().parse().expect("W")),
+            "--tracking-coupling" => a.tracking_coupling = Some(value().parse().expect("W")),
             "--model-only-iterations" => {
                 a.model_only_iterations = Some(value().parse().expect("N"))
             }
@@ -262,6 +265,9 @@ fn run_pipeline(
     if let Some(w) = args.fusion_fit {
         options.fusion.fit_weight = Some(w);
     }
+    if let Some(w) = args.tracking_coupling {
+        options.tracking.coupling_scale = w;
+    }
     if let Some(w) = args.shape_inertia {
         options.alignment.shape_inertia = w;
     }
@@ -372,6 +378,7 @@ fn main() {
         "alignment_rounds": args.alignment_rounds, "restart_facings": args.restart_facings,
         "shape_inertia": args.shape_inertia,
         "fusion_fit": args.fusion_fit,
+        "tracking_coupling": args.tracking_coupling,
         "model_only_iterations": args.model_only_iterations,
         "model_only_points": args.model_only_points,
         "rows": rows, "table": table,

@@ -68,6 +68,8 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
         "0.25",
         "--footwear",
         "barefoot",
+        "--tracking-coupling",
+        "2.5",
     ]);
     assert!(ok, "{err}");
     for f in [
@@ -109,9 +111,12 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
     assert!(p["fusion"]["refine_rounds"].is_u64(), "{p}");
     assert!(p["tracking"]["free_pose"].is_boolean(), "{p}");
     assert_eq!(p["alignment"]["shape_inertia"], 0.25, "{p}");
+    assert_eq!(p["tracking"]["coupling_scale"], 2.5, "{p}");
     assert!(p["fusion_scan"]["max_inward_offset_mm"].is_f64(), "{p}");
     let (ok, err) = run(&["fit", &s(&scans), "-o", &s(&out), "--shape-inertia=-1"]);
     assert!(!ok && err.contains("shape inertia"), "{err}");
+    let (ok, err) = run(&["fit", &s(&scans), "-o", &s(&out), "--tracking-coupling=nan"]);
+    assert!(!ok && err.contains("tracking coupling"), "{err}");
     let fitted = &json["frames"][0];
     assert!(
         fitted["tracking"]["energies"]["foot_flat"].is_f64(),

@@ -69,6 +69,10 @@ pub struct FitArgs {
     /// per-frame stages).
     #[arg(long)]
     pub fusion_fit: Option<f64>,
+    /// lambda_cpl of the tracking (Eq. 8) as a multiple of the coupling weight: how firmly each
+    /// frame's detailed body holds to the fusion shape (default 1).
+    #[arg(long)]
+    pub tracking_coupling: Option<f64>,
     /// Worker threads for independent frames (default: every core).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -277,6 +281,9 @@ pub fn options(args: &FitArgs) -> Result<PipelineOptions, String> {
     }
     if let Some(w) = args.fusion_fit {
         o.fusion.fit_weight = Some(w);
+    }
+    if let Some(w) = args.tracking_coupling {
+        o.tracking.coupling_scale = w;
     }
     Ok(o)
 }

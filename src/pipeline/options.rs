@@ -155,6 +155,12 @@ impl PipelineOptions {
         if !(inertia.is_finite() && inertia >= 0.0) {
             return Err(format!("shape inertia = {inertia} must be finite and >= 0"));
         }
+        let coupling = self.tracking.coupling_scale;
+        if !(coupling.is_finite() && coupling >= 0.0) {
+            return Err(format!(
+                "tracking coupling = {coupling} must be finite and >= 0"
+            ));
+        }
         Ok(())
     }
 }
@@ -351,7 +357,7 @@ impl Default for FusionOptions {
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrackingOptions {
     /// lambda_cpl of Eq. 8 relative to the pipeline's lambda_cpl: how firmly the detailed
-    /// shapes hold to T_Fu.
+    /// shapes hold to T_Fu (1, the paper's single lambda_cpl, by default).
     pub coupling_scale: f64,
     /// Whether theta and the translation stay free with `T_Est^k` after the pose-only step
     /// (Eq. 8 as written); off by default, see `super::tracking`.
@@ -371,7 +377,7 @@ pub struct TrackingOptions {
 impl Default for TrackingOptions {
     fn default() -> Self {
         Self {
-            coupling_scale: 10.0,
+            coupling_scale: 1.0,
             free_pose: false,
             pose_points: 10_000,
             pose_solver: SolverOptions {
@@ -476,5 +482,7 @@ mod tests {
         }
         o.alignment.recovery = None;
         assert!(o.validate().is_ok());
+        o.tracking.coupling_scale = -1.0;
+        assert!(o.validate().unwrap_err().contains("tracking coupling"));
     }
 }
