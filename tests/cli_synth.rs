@@ -82,9 +82,46 @@ fn synth_writes_the_layout_and_eval_of_ground_truth_is_zero() {
     let report: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(report["mean_rms_mm"], 0.0);
     assert_eq!(report["fusion_shape"]["error_mm"]["rms"], 0.0);
+    // Every body region of the default model, none off.
+    let regions = report["regions"].as_array().unwrap();
+    let names: Vec<&str> = regions
+        .iter()
+        .map(|r| r["region"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "head",
+            "torso",
+            "upper_arms",
+            "forearms",
+            "hands",
+            "thighs",
+            "shins",
+            "feet"
+        ]
+    );
+    let vertices: u64 = regions
+        .iter()
+        .map(|r| r["vertices"].as_u64().unwrap())
+        .sum();
+    assert_eq!(vertices, truth["model"]["vertices"].as_u64().unwrap());
+    for r in regions
+        .iter()
+        .chain(report["fusion_shape_regions"].as_array().unwrap())
+    {
+        assert_eq!(
+            (r["rms_mm"].as_f64(), r["mean_offset_mm"].as_f64()),
+            (Some(0.0), Some(0.0))
+        );
+    }
     assert!(result.join("eval.json").is_file());
     let (ok, table, _) = run(&["eval", result.to_str().unwrap(), "--gt", seq_s]);
     assert!(ok && table.contains("average of 2 frames"), "{table}");
+    assert!(
+        table.contains("by region") && table.contains("thighs"),
+        "{table}"
+    );
 
     // A missing result frame is an error naming it.
     std::fs::remove_file(result.join("frames/soccer_hips.000001.body.ply")).unwrap();

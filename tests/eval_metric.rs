@@ -3,7 +3,7 @@
 
 use bodyfuse::eval::metric::ErrorStats;
 use bodyfuse::eval::poser::{GroundTruthPoser, KnownPoses, NoPoser};
-use bodyfuse::eval::{registration_error, EvalError, EvalReport, FrameReport};
+use bodyfuse::eval::{registration, registration_error, EvalError, EvalReport, FrameReport};
 use bodyfuse::geometry::shapes::icosphere;
 use bodyfuse::geometry::TriMesh;
 use bodyfuse::model::default_model::default_model;
@@ -88,6 +88,22 @@ fn a_sphere_inside_a_larger_sphere_is_off_by_the_radius_difference() {
     let (_, stats) = registration_error(small.positions(), &large, "sphere").unwrap();
     assert!((stats.rms - 0.25).abs() < 2e-3, "{}", stats.rms);
     assert!(stats.max <= 0.25 + 1e-9 && stats.median < 0.25 + 1e-9);
+}
+
+#[test]
+fn offsets_are_positive_where_the_result_stands_outside_the_truth() {
+    let (small, large) = (icosphere(3, 1.0), icosphere(5, 1.25));
+    // The truth inside a larger result: every vertex is inside it, +0.25.
+    let too_big = registration(small.positions(), &large, "large").unwrap();
+    assert!(too_big.offsets.iter().all(|o| (o - 0.25).abs() < 2e-3));
+    assert_eq!(too_big.offsets.len(), too_big.distances.len());
+    // The truth around a smaller result: -0.25, the distances unsigned as before.
+    let (small_fine, large_coarse) = (icosphere(5, 1.0), icosphere(3, 1.25));
+    let too_small = registration(large_coarse.positions(), &small_fine, "small").unwrap();
+    assert!(too_small.offsets.iter().all(|o| (o + 0.25).abs() < 2e-3));
+    for (d, o) in too_small.distances.iter().zip(&too_small.offsets) {
+        assert_eq!(*d, o.abs());
+    }
 }
 
 #[test]

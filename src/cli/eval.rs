@@ -3,7 +3,7 @@
 
 use bodyfuse::eval::joints::mean_joint_error;
 use bodyfuse::eval::poser::{GroundTruthPoser, KnownPoses};
-use bodyfuse::eval::{registration_error, EvalReport, FrameReport};
+use bodyfuse::eval::{registration, vertex_regions, EvalReport, FrameReport, RegionAccumulator};
 use bodyfuse::geometry::TriMesh;
 use bodyfuse::io::convention::{detect_convention, Bounds, Choice, Units, UpAxis};
 use bodyfuse::io::ply::{read_ply, PlyMesh};
@@ -117,14 +117,24 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
             .push((f.stem.clone(), positions(&read_mesh(&path)?, 1.0)));
     }
     let joints = result_joints(result_json.as_ref(), &evaluated, scale)?;
+    // Body regions where the ground truth has the default model's topology (as `synth` writes).
+    let model = default_model();
+    let regions = (truth.model.name == model.data().name && gt_rest.len() == model.n_vertices())
+        .then(|| vertex_regions(model));
+    let mut frame_regions = regions.clone().map(RegionAccumulator::new);
     let mut reports = Vec::new();
     for (k, (f, (path, mesh))) in evaluated.iter().zip(&results).enumerate() {
         let surface = tri_mesh(mesh, scale, path)?;
         let posed_gt = known
             .pose_ground_truth(&gt_rest, &surface, &f.stem)
             .map_err(|e| e.to_string())?;
-        let (_, stats) = registration_error(&posed_gt, &surface, &path.display().to_string())
-            .map_err(|e| e.to_string())?;
+        let name = path.display().to_string();
+        let fit = registration(&posed_gt, &surface, &name).map_err(|e| e.to_string())?;
+        if let Some(acc) = &mut frame_regions {
+            acc.add(&fit)
+                .map_err(|e| format!("{}: {e}", gt_dir.display()))?;
+        }
+        let stats = fit.stats;
         let joint_error_mm = joints.as_ref().and_then(|j| {
             let gt: Vec<DVec3> = f.joints.iter().map(|p| DVec3::from_array(*p)).collect();
             j.get(k).and_then(|r| mean_joint_error(r, &gt))
@@ -137,14 +147,19 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
         });
     }
     let fusion_path = args.result.join("fusion_shape.ply");
+    let mut fusion_regions = regions.map(RegionAccumulator::new);
     let fusion = if fusion_path.is_file() {
         let mesh = read_mesh(&fusion_path)?;
         let surface = tri_mesh(&mesh, scale, &fusion_path)?;
-        let (_, stats) = registration_error(&gt_rest, &surface, &fusion_path.display().to_string())
-            .map_err(|e| e.to_string())?;
+        let name = fusion_path.display().to_string();
+        let fit = registration(&gt_rest, &surface, &name).map_err(|e| e.to_string())?;
+        if let Some(acc) = &mut fusion_regions {
+            acc.add(&fit)
+                .map_err(|e| format!("{}: {e}", gt_dir.display()))?;
+        }
         Some(FrameReport {
             name: "fusion_shape (canonical pose)".into(),
-            error_mm: stats,
+            error_mm: fit.stats,
             joint_error_mm: None,
         })
     } else {
@@ -155,7 +170,11 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
         fusion,
         "known: the synthetic sequence's posed ground truth (gt/<stem>.body.ply)",
     )
-    .with_left_out(left_out);
+    .with_left_out(left_out)
+    .with_regions(
+        frame_regions.map_or_else(Vec::new, |a| a.stats()),
+        fusion_regions.map_or_else(Vec::new, |a| a.stats()),
+    );
     let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
     let out = args.result.join("eval.json");
     std::fs::write(&out, &json).map_err(|e| format!("cannot write {}: {e}", out.display()))?;

@@ -5,17 +5,20 @@
 //!
 //! Plain computation on meshes (the command line reads the files): [`metric`] (exact
 //! point-to-triangle distances), [`poser`] (posing `T_GT` to a result, the hook for the fitting
-//! core's optimiser), [`joints`], [`report`] (table and JSON), and [`segmentation`] (skin/cloth
+//! core's optimiser), [`joints`], [`regions`] (the error per body region, with its signed offset), [`report`]
+//! (table and JSON), and [`segmentation`] (skin/cloth
 //! labels against the synthetic ground truth).
 
 pub mod joints;
 pub mod metric;
 pub mod poser;
+pub mod regions;
 pub mod report;
 pub mod segmentation;
 
-pub use metric::{registration_error, ErrorStats};
+pub use metric::{registration, registration_error, ErrorStats, Registration};
 pub use poser::{GroundTruthPoser, KnownPoses};
+pub use regions::{vertex_regions, BodyRegion, RegionAccumulator, RegionStats};
 pub use report::{EvalReport, FrameReport};
 pub use segmentation::{vertex_majority_agreement, SegmentationScore};
 

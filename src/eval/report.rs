@@ -2,6 +2,7 @@
 //! fusion shape's error in the canonical pose, and the joint error; as a table and as JSON.
 
 use super::metric::ErrorStats;
+use super::regions::RegionStats;
 use serde::Serialize;
 use std::fmt::Write;
 
@@ -36,6 +37,11 @@ pub struct EvalReport {
     /// Ground-truth frames left out of the averages, each with why (e.g. outside the fit's
     /// frames, or skipped by it).
     pub left_out: Vec<String>,
+    /// The frames' error per body region, pooled over the frames (empty when the ground truth
+    /// has no regions).
+    pub regions: Vec<RegionStats>,
+    /// The fusion shape's error per body region (canonical pose; empty without either).
+    pub fusion_shape_regions: Vec<RegionStats>,
 }
 
 impl EvalReport {
@@ -65,12 +71,25 @@ impl EvalReport {
             fusion_shape,
             posing: posing.into(),
             left_out: Vec::new(),
+            regions: Vec::new(),
+            fusion_shape_regions: Vec::new(),
         }
     }
 
     /// The report naming the ground-truth frames it leaves out.
     pub fn with_left_out(mut self, left_out: Vec<String>) -> Self {
         self.left_out = left_out;
+        self
+    }
+
+    /// The report with the error per body region of the frames and of the fusion shape.
+    pub fn with_regions(
+        mut self,
+        frames: Vec<RegionStats>,
+        fusion_shape: Vec<RegionStats>,
+    ) -> Self {
+        self.regions = frames;
+        self.fusion_shape_regions = fusion_shape;
         self
     }
 
@@ -117,6 +136,9 @@ impl EvalReport {
         if let Some(f) = &self.fusion_shape {
             row(&mut s, f);
         }
+        if !self.regions.is_empty() {
+            self.region_table(&mut s);
+        }
         if !self.left_out.is_empty() {
             let _ = writeln!(
                 s,
@@ -126,5 +148,36 @@ impl EvalReport {
             );
         }
         s
+    }
+
+    /// The per-region section: RMS and mean signed offset of the frames, and of the fusion shape.
+    fn region_table(&self, s: &mut String) {
+        let _ = writeln!(
+            s,
+            "by region (offset > 0: the body stands outside the truth)\n{:<12} {:>8} {:>9} {:>10} {:>11} {:>14}",
+            "region", "vertices", "RMS mm", "offset mm", "fusion RMS", "fusion offset"
+        );
+        for r in &self.regions {
+            let fusion = self
+                .fusion_shape_regions
+                .iter()
+                .find(|f| f.region == r.region);
+            let (f_rms, f_offset) = fusion.map_or(("-".to_string(), "-".to_string()), |f| {
+                (
+                    format!("{:.2}", f.rms_mm),
+                    format!("{:+.2}", f.mean_offset_mm),
+                )
+            });
+            let _ = writeln!(
+                s,
+                "{:<12} {:>8} {:>9.2} {:>+10.2} {:>11} {:>14}",
+                r.region.name(),
+                r.vertices,
+                r.rms_mm,
+                r.mean_offset_mm,
+                f_rms,
+                f_offset
+            );
+        }
     }
 }
