@@ -63,6 +63,7 @@ struct Args {
     restart_facings: Option<usize>,
     shape_inertia: Option<f64>,
     fusion_fit: Option<f64>,
+    fusion_shape_prior: Option<f64>,
     tracking_coupling: Option<f64>,
     model_only_iterations: Option<usize>,
     model_only_points: Option<usize>,
@@ -90,6 +91,7 @@ fn parse_args() -> Args {
         restart_facings: None,
         shape_inertia: None,
         fusion_fit: None,
+        fusion_shape_prior: None,
         tracking_coupling: None,
         model_only_iterations: None,
         model_only_points: None,
@@ -125,6 +127,7 @@ fn parse_args() -> Args {
             "--restart-facings" => a.restart_facings = Some(value().parse().expect("N")),
             "--shape-inertia" => a.shape_inertia = Some(value().parse().expect("W")),
             "--fusion-fit" => a.fusion_fit = Some(value().parse().expect("W")),
+            "--fusion-shape-prior" => a.fusion_shape_prior = Some(value().parse().expect("W")),
             "--tracking-coupling" => a.tracking_coupling = Some(value().parse().expect("W")),
             "--model-only-iterations" => {
                 a.model_only_iterations = Some(value().parse().expect("N"))
@@ -265,6 +268,9 @@ fn run_pipeline(
     if let Some(w) = args.fusion_fit {
         options.fusion.fit_weight = Some(w);
     }
+    if let Some(w) = args.fusion_shape_prior {
+        options.fusion.shape_prior = Some(w);
+    }
     if let Some(w) = args.tracking_coupling {
         options.tracking.coupling_scale = w;
     }
@@ -378,6 +384,7 @@ fn main() {
         "alignment_rounds": args.alignment_rounds, "restart_facings": args.restart_facings,
         "shape_inertia": args.shape_inertia,
         "fusion_fit": args.fusion_fit,
+        "fusion_shape_prior": args.fusion_shape_prior,
         "tracking_coupling": args.tracking_coupling,
         "model_only_iterations": args.model_only_iterations,
         "model_only_points": args.model_only_points,

@@ -70,6 +70,8 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
         "barefoot",
         "--tracking-coupling",
         "2.5",
+        "--fusion-shape-prior",
+        "0.0002",
     ]);
     assert!(ok, "{err}");
     for f in [
@@ -112,11 +114,15 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
     assert!(p["tracking"]["free_pose"].is_boolean(), "{p}");
     assert_eq!(p["alignment"]["shape_inertia"], 0.25, "{p}");
     assert_eq!(p["tracking"]["coupling_scale"], 2.5, "{p}");
+    assert_eq!(p["fusion"]["shape_prior"], 0.0002, "{p}");
+    assert_eq!(json["fusion_shape"]["shape_prior"], 0.0002, "{json}");
     assert!(p["fusion_scan"]["max_inward_offset_mm"].is_f64(), "{p}");
     let (ok, err) = run(&["fit", &s(&scans), "-o", &s(&out), "--shape-inertia=-1"]);
     assert!(!ok && err.contains("shape inertia"), "{err}");
     let (ok, err) = run(&["fit", &s(&scans), "-o", &s(&out), "--tracking-coupling=nan"]);
     assert!(!ok && err.contains("tracking coupling"), "{err}");
+    let (ok, err) = run(&["fit", &s(&scans), "-o", &s(&out), "--fusion-shape-prior=-1"]);
+    assert!(!ok && err.contains("fusion shape prior"), "{err}");
     let fitted = &json["frames"][0];
     assert!(
         fitted["tracking"]["energies"]["foot_flat"].is_f64(),

@@ -10,8 +10,8 @@ use bodyfuse::io::convention::{Bounds, Choice, Units, UpAxis};
 use bodyfuse::io::ply::{read_ply, write_ply_to_vec, Format};
 use bodyfuse::model::default_model::default_model;
 use bodyfuse::pipeline::{
-    fit_sequence, prepare_input, AlignmentStart, FrameSelection, FrameStatus, NoPipelineProgress,
-    PipelineOptions, Recovery, ScanSequence, SequenceResult,
+    fit_sequence, fusion_shape, prepare_input, AlignmentStart, FrameSelection, FrameStatus,
+    NoPipelineProgress, PipelineOptions, Recovery, ScanSequence, SequenceResult,
 };
 use bodyfuse::synth::SynthConfig;
 use pipeline_common::*;
@@ -43,6 +43,11 @@ fn colour_segmentation_gives_accurate_detailed_bodies() {
     let r = colour_fit();
     assert_eq!(r.segmentation_mode, "colour");
     assert!(r.skin_fraction > 0.05, "skin {:.3}", r.skin_fraction);
+    // With skin points Eq. 7 carries the weak shape prior; all cloth, none.
+    assert_eq!(
+        r.fusion_shape.shape_prior,
+        fusion_shape::SHAPE_PRIOR_WITH_SKIN
+    );
     assert!(r.frames.iter().all(|f| f.status == FrameStatus::Fitted));
     // The t-shirt outfit's shoes are found on the first frame and kept for the sequence.
     assert_eq!(r.options.footwear, Footwear::Shoes);
@@ -81,6 +86,7 @@ fn all_cloth_is_accurate_too() {
     let model = default_model();
     let r = fit(truth().sequence(), true);
     assert_eq!(r.segmentation_mode, "all-cloth (requested)");
+    assert_eq!(r.fusion_shape.shape_prior, 0.0);
     assert_eq!(r.skin_fraction, 0.0);
     let s = score(model, &r, truth());
     let fusion = fusion_posed_mm(model, &r, truth());

@@ -69,6 +69,11 @@ pub struct FitArgs {
     /// per-frame stages).
     #[arg(long)]
     pub fusion_fit: Option<f64>,
+    /// Weight of the shape prior |beta|^2 in the fusion shape (Eq. 7; default 1e-4 where some
+    /// points are skin, 0 all cloth): how strongly the body under loose cloth leans toward the
+    /// shape space's mean.
+    #[arg(long)]
+    pub fusion_shape_prior: Option<f64>,
     /// lambda_cpl of the tracking (Eq. 8) as a multiple of the coupling weight: how firmly each
     /// frame's detailed body holds to the fusion shape (default 1).
     #[arg(long)]
@@ -281,6 +286,9 @@ pub fn options(args: &FitArgs) -> Result<PipelineOptions, String> {
     }
     if let Some(w) = args.fusion_fit {
         o.fusion.fit_weight = Some(w);
+    }
+    if let Some(w) = args.fusion_shape_prior {
+        o.fusion.shape_prior = Some(w);
     }
     if let Some(w) = args.tracking_coupling {
         o.tracking.coupling_scale = w;

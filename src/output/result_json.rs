@@ -180,6 +180,7 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
             "full_solver": solver(&o.fusion.full_solver),
             "refine_rounds": o.fusion.refine_rounds,
             "fit_weight": o.fusion.fit_weight.unwrap_or(o.weights.fit),
+            "shape_prior": o.fusion.shape_prior,
         },
         "tracking": {
             "coupling_scale": o.tracking.coupling_scale, "free_pose": o.tracking.free_pose,
@@ -220,6 +221,7 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
             "inside_fraction": r.fusion_shape.inside_fraction,
             "iterations": r.fusion_shape.iterations,
             "points": r.fusion_shape.points,
+            "shape_prior": r.fusion_shape.shape_prior,
         },
         "fusion_scan": {
             "file": "fusion_scan.ply",

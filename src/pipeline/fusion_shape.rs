@@ -5,7 +5,9 @@
 //!
 //! Every fusion point weighs as much as the surface its vertex stands for
 //! ([`FusionScan::vertex_weight`]), so the sums approximate integrals over the body as a scan's
-//! do, and lambda_fit is [`super::FusionOptions::fit_weight`] (1 by default).
+//! do, and lambda_fit is [`super::FusionOptions::fit_weight`] (1 by default). Where skin points
+//! hold part of the body, a weak shape prior `|beta|^2` ([`super::FusionOptions::shape_prior`],
+//! not in the paper) chooses among the bodies that loose cloth leaves equally possible.
 //!
 //! Steps: beta alone from the alignments' mean shape (a clothed body, so E_outside pushes the
 //! surface in from outside where E_fit alone would barely pull a body that started too thin),
@@ -39,7 +41,13 @@ pub struct FusionShape {
     pub iterations: usize,
     /// Fusion points used in the last step.
     pub points: usize,
+    /// The weight of the shape prior `|beta|^2` it ran with.
+    pub shape_prior: f64,
 }
+
+/// The weight of Eq. 7's shape prior when the fusion scan has skin points
+/// ([`super::FusionOptions::shape_prior`]).
+pub const SHAPE_PRIOR_WITH_SKIN: f64 = 1e-4;
 
 /// The step names reported to progress.
 pub const FUSION_SHAPE_ONLY: FitStage = FitStage::Custom("fusion shape-only");
@@ -59,6 +67,10 @@ pub fn fit_fusion_shape(
         .with_point_weights(&fusion.point_weights().collect::<Vec<f64>>())?;
     let mut weights = options.weights;
     weights.fit = o.fit_weight.unwrap_or(weights.fit);
+    let skin = scan.skin_count() > 0;
+    weights.shape_prior = o
+        .shape_prior
+        .unwrap_or(if skin { SHAPE_PRIOR_WITH_SKIN } else { 0.0 });
     let objective = Objective {
         weights,
         scales: options.scales,
@@ -115,6 +127,7 @@ pub fn fit_fusion_shape(
         inside_fraction: end.inside_fraction,
         iterations: shape_iterations + end.iterations,
         points: scan.len(),
+        shape_prior: weights.shape_prior,
     })
 }
 

@@ -143,6 +143,13 @@ impl PipelineOptions {
         {
             return Err(format!("fusion fit weight = {w} must be finite and >= 0"));
         }
+        if let Some(w) = self
+            .fusion
+            .shape_prior
+            .filter(|w| !(w.is_finite() && *w >= 0.0))
+        {
+            return Err(format!("fusion shape prior = {w} must be finite and >= 0"));
+        }
         if let Some(r) = &self.alignment.recovery {
             if !(r.energy_ratio.is_finite() && r.energy_ratio >= 1.0) {
                 return Err(format!(
@@ -325,6 +332,14 @@ pub struct FusionOptions {
     /// the loose cloth of the torso and legs more weight than the model's dense face and hands
     /// had, and with lambda_fit 3 it swells the body towards it (`docs/pipeline.md`).
     pub fit_weight: Option<f64>,
+    /// Weight of the shape prior `|beta|^2` in Eq. 7 (beta in standard deviations; `None`, the
+    /// default: [`super::fusion_shape::SHAPE_PRIOR_WITH_SKIN`] when the fusion scan has skin
+    /// points, 0 when every point is cloth). Under loose cloth no data reach the body, and with
+    /// skin holding the rest the shape space's extrapolation sets the legs and torso (the
+    /// t-shirt's thighs 5 mm too wide); a weak prior picks the likelier of the bodies the scans
+    /// allow. All cloth, the body already sits inside the scans and the prior made it worse.
+    /// The paper's Eq. 7 has none (`Some(0.0)`); measured in `docs/pipeline.md`.
+    pub shape_prior: Option<f64>,
 }
 
 impl Default for FusionOptions {
@@ -348,6 +363,7 @@ impl Default for FusionOptions {
             },
             refine_rounds: 1,
             fit_weight: Some(1.0),
+            shape_prior: None,
         }
     }
 }
@@ -468,6 +484,10 @@ mod tests {
         o.fusion.fit_weight = Some(f64::NAN);
         assert!(o.validate().unwrap_err().contains("fusion fit weight"));
         o.fusion.fit_weight = None;
+        assert!(o.validate().is_ok());
+        o.fusion.shape_prior = Some(-1e-4);
+        assert!(o.validate().unwrap_err().contains("fusion shape prior"));
+        o.fusion.shape_prior = None;
         assert!(o.validate().is_ok());
         for ratio in [0.5, f64::NAN] {
             let mut o = PipelineOptions::default();
