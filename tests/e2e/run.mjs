@@ -236,9 +236,14 @@ async function runPage(context, base, { label, query, expectBackend, input }) {
   check(`${label}: frame slider changes the picture`, changed > 500, `${changed} pixels differ`);
   const b = analyse(last);
   check(`${label}: raised arms widen the silhouette`, b.boxW > a.boxW * 1.5, `${a.boxW} -> ${b.boxW} px`);
-  // Let the canvas catch up with the slider before its screenshot.
-  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
-  const lastShot = await canvas.screenshot();
+  // The visible canvas catches up with the slider a few frames later (with WebGPU in headless
+  // Chromium after an offscreen render and a readback): wait for it, up to 10 s on a busy machine.
+  let lastShot = await canvas.screenshot();
+  for (let tries = 0; tries < 100 && lastShot.equals(loadedShot); tries++) {
+    await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+    await page.waitForTimeout(100);
+    lastShot = await canvas.screenshot();
+  }
   check(`${label}: canvas follows the slider`, !lastShot.equals(loadedShot));
 
   // Save PNG downloads the current view at the canvas size.
