@@ -3,7 +3,9 @@
 
 use bodyfuse::eval::joints::mean_joint_error;
 use bodyfuse::eval::poser::{GroundTruthPoser, KnownPoses};
-use bodyfuse::eval::{registration, vertex_regions, EvalReport, FrameReport, RegionAccumulator};
+use bodyfuse::eval::{
+    registration, vertex_regions, EvalReport, FrameReport, RegionAccumulator, Registration,
+};
 use bodyfuse::geometry::TriMesh;
 use bodyfuse::io::convention::{detect_convention, Bounds, Choice, Units, UpAxis};
 use bodyfuse::io::ply::{read_ply, PlyMesh};
@@ -130,10 +132,7 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
             .map_err(|e| e.to_string())?;
         let name = path.display().to_string();
         let fit = registration(&posed_gt, &surface, &name).map_err(|e| e.to_string())?;
-        if let Some(acc) = &mut frame_regions {
-            acc.add(&fit)
-                .map_err(|e| format!("{}: {e}", gt_dir.display()))?;
-        }
+        add_to_regions(&mut frame_regions, &fit, &gt_dir)?;
         let stats = fit.stats;
         let joint_error_mm = joints.as_ref().and_then(|j| {
             let gt: Vec<DVec3> = f.joints.iter().map(|p| DVec3::from_array(*p)).collect();
@@ -153,10 +152,7 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
         let surface = tri_mesh(&mesh, scale, &fusion_path)?;
         let name = fusion_path.display().to_string();
         let fit = registration(&gt_rest, &surface, &name).map_err(|e| e.to_string())?;
-        if let Some(acc) = &mut fusion_regions {
-            acc.add(&fit)
-                .map_err(|e| format!("{}: {e}", gt_dir.display()))?;
-        }
+        add_to_regions(&mut fusion_regions, &fit, &gt_dir)?;
         Some(FrameReport {
             name: "fusion_shape (canonical pose)".into(),
             error_mm: fit.stats,
@@ -184,6 +180,21 @@ pub fn run(args: &EvalArgs) -> Result<(), String> {
         print!("{}", report.table());
     }
     Ok(())
+}
+
+/// Adds one mesh's registration to the per-region sums, if there are regions; a topology
+/// mismatch is an error naming the ground-truth folder.
+fn add_to_regions(
+    regions: &mut Option<RegionAccumulator>,
+    fit: &Registration,
+    gt_dir: &Path,
+) -> Result<(), String> {
+    match regions {
+        Some(acc) => acc
+            .add(fit)
+            .map_err(|e| format!("{}: {e}", gt_dir.display())),
+        None => Ok(()),
+    }
 }
 
 /// A result folder's `result.json`, parsed, with its path for messages.

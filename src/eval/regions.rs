@@ -6,6 +6,7 @@
 //! they apply to ground truth with the model's topology (every synthetic sequence).
 
 use super::metric::Registration;
+use crate::model::parts::label_by_dominant_joint;
 use crate::model::BodyModel;
 use serde::Serialize;
 
@@ -88,19 +89,11 @@ impl BodyRegion {
 
 /// Each vertex's region from its dominant skinning joint.
 pub fn vertex_regions(model: &BodyModel) -> Vec<BodyRegion> {
-    let table: Vec<BodyRegion> = model
-        .skeleton()
-        .names()
-        .iter()
-        .map(|n| BodyRegion::of_joint(n))
-        .collect();
-    model
-        .data()
-        .skin
-        .dominant_joints()
-        .iter()
-        .map(|&j| table[j])
-        .collect()
+    label_by_dominant_joint(
+        model.skeleton(),
+        &model.data().skin.dominant_joints(),
+        BodyRegion::of_joint,
+    )
 }
 
 /// One region's error over every evaluated mesh.
@@ -116,13 +109,16 @@ pub struct RegionStats {
     pub mean_offset_mm: f64,
 }
 
+/// Number of regions (the accumulator's sums are indexed by `BodyRegion as usize`).
+const REGIONS: usize = BodyRegion::ALL.len();
+
 /// Sums per region over several meshes with the same ground-truth topology.
 #[derive(Clone, Debug)]
 pub struct RegionAccumulator {
     regions: Vec<BodyRegion>,
-    squares: [f64; 9],
-    offsets: [f64; 9],
-    counts: [usize; 9],
+    squares: [f64; REGIONS],
+    offsets: [f64; REGIONS],
+    counts: [usize; REGIONS],
     meshes: usize,
 }
 
@@ -131,9 +127,9 @@ impl RegionAccumulator {
     pub fn new(regions: Vec<BodyRegion>) -> Self {
         Self {
             regions,
-            squares: [0.0; 9],
-            offsets: [0.0; 9],
-            counts: [0; 9],
+            squares: [0.0; REGIONS],
+            offsets: [0.0; REGIONS],
+            counts: [0; REGIONS],
             meshes: 0,
         }
     }
@@ -173,7 +169,7 @@ impl RegionAccumulator {
                 let n = self.counts[k] as f64;
                 RegionStats {
                     region,
-                    vertices: self.counts[k] / self.meshes.max(1),
+                    vertices: self.counts[k] / self.meshes,
                     rms_mm: (self.squares[k] / n).sqrt(),
                     mean_offset_mm: self.offsets[k] / n,
                 }

@@ -112,6 +112,16 @@ pub fn part_of_joint(name: &str) -> Part {
 /// Part labels from each vertex's dominant joint (used for models that carry no labels, such as
 /// SMPL files; finds no cavities). `dominant[i]` is vertex `i`'s joint with the largest weight.
 pub fn parts_from_dominant_joints(skeleton: &Skeleton, dominant: &[usize]) -> Vec<Part> {
-    let table: Vec<Part> = skeleton.names().iter().map(|n| part_of_joint(n)).collect();
+    label_by_dominant_joint(skeleton, dominant, part_of_joint)
+}
+
+/// A per-vertex label from each vertex's dominant joint: `label` of the joint's name, looked up
+/// once per joint. `dominant[i]` is vertex `i`'s joint with the largest weight.
+pub fn label_by_dominant_joint<T: Copy>(
+    skeleton: &Skeleton,
+    dominant: &[usize],
+    label: impl Fn(&str) -> T,
+) -> Vec<T> {
+    let table: Vec<T> = skeleton.names().iter().map(|n| label(n)).collect();
     dominant.iter().map(|&j| table[j]).collect()
 }
