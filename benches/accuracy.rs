@@ -12,7 +12,8 @@
 //! [--footwear auto|shoes|barefoot] [--restart never|poor|always] [--no-recovery] [--pose-guard off|all-cloth|always] [--pose-guard-weight W]
 //! [--pose-guard-slack METRES] [--alignment-rounds N]
 //! [--restart-facings N] [--model-only-points N] [--model-only-iterations N]
-//! [--shape-inertia W] [--json PATH]`
+//! [--shape-inertia W] [--fusion-fit W] [--poses-fit W] [--fusion-shape-prior W]
+//! [--tracking-coupling W] [--json PATH]`
 //! Defaults: every outfit and motion, 30 frames of 150,000 points, one thread. `--quick`:
 //! soccer and shortlong, hips, 8 frames of 30,000 points. `--keep-floor`: fit the scans' floor
 //! points (as cloth) instead of dropping them. `--restart`: when a frame's alignment also starts
@@ -40,7 +41,7 @@ use bodyfuse::pipeline::{
 use bodyfuse::synth::fit_labels;
 use bodyfuse::synth::motion::MOTIONS;
 use bodyfuse::synth::outfit::OUTFITS;
-use common::{error_mm, fusion_posed_mm, score, synthetic, Synthetic};
+use common::{error_mm, fusion_posed_mm, score, single_frame_errors, synthetic, Synthetic};
 use serde_json::json;
 use std::time::Instant;
 
@@ -63,6 +64,7 @@ struct Args {
     restart_facings: Option<usize>,
     shape_inertia: Option<f64>,
     fusion_fit: Option<f64>,
+    poses_fit: Option<f64>,
     fusion_shape_prior: Option<f64>,
     tracking_coupling: Option<f64>,
     model_only_iterations: Option<usize>,
@@ -91,6 +93,7 @@ fn parse_args() -> Args {
         restart_facings: None,
         shape_inertia: None,
         fusion_fit: None,
+        poses_fit: None,
         fusion_shape_prior: None,
         tracking_coupling: None,
         model_only_iterations: None,
@@ -127,6 +130,7 @@ fn parse_args() -> Args {
             "--restart-facings" => a.restart_facings = Some(value().parse().expect("N")),
             "--shape-inertia" => a.shape_inertia = Some(value().parse().expect("W")),
             "--fusion-fit" => a.fusion_fit = Some(value().parse().expect("W")),
+            "--poses-fit" => a.poses_fit = Some(value().parse().expect("W")),
             "--fusion-shape-prior" => a.fusion_shape_prior = Some(value().parse().expect("W")),
             "--tracking-coupling" => a.tracking_coupling = Some(value().parse().expect("W")),
             "--model-only-iterations" => {
@@ -143,13 +147,6 @@ fn parse_args() -> Args {
 /// Per frame: the single-frame fit's error and its model-only stage's error (mm).
 /// The fit drops the floor itself unless `keep_floor` (the points stay aligned with the labels).
 fn single_frames(model: &BodyModel, truth: &Synthetic, args: &Args) -> Vec<(f64, f64)> {
-    let input = prepare_input(
-        truth.sequence(),
-        bodyfuse::io::convention::Choice::Auto,
-        bodyfuse::io::convention::Choice::Auto,
-        None,
-    )
-    .expect("synthetic input");
     let mut options = SingleFrameOptions {
         footwear: args.footwear,
         ..SingleFrameOptions::default()
@@ -157,26 +154,7 @@ fn single_frames(model: &BodyModel, truth: &Synthetic, args: &Args) -> Vec<(f64,
     if args.keep_floor {
         options.floor_detection = None;
     }
-    for_each_frame(input.frames.len(), &mut NoPipelineProgress, |k, _| {
-        let f = &truth.frames[k];
-        let labels = fit_labels(&f.labels);
-        let scan = FitScan::new(&input.frames[k].points, Some(&labels)).expect("scan");
-        match fit_single_frame(model, &scan, &options, &mut NoProgress) {
-            Ok(fit) => {
-                let m = &fit.model_only;
-                let model_only = PosedBody::new(model, m.template_ref(), &m.beta, &m.pose).vertices;
-                (
-                    error_mm(model, &fit.posed, &f.body),
-                    error_mm(model, &model_only, &f.body),
-                )
-            }
-            Err(e) => {
-                eprintln!("  single-frame fit of {} failed: {e}", f.stem);
-                (f64::NAN, f64::NAN)
-            }
-        }
-    })
-    .expect("not cancelled")
+    single_frame_errors(model, truth, &options)
 }
 
 fn mean(v: impl Iterator<Item = f64>) -> f64 {
@@ -270,6 +248,9 @@ fn run_pipeline(
     }
     if let Some(w) = args.fusion_shape_prior {
         options.fusion.shape_prior = Some(w);
+    }
+    if let Some(w) = args.poses_fit {
+        options.poses.fit_weight = Some(w);
     }
     if let Some(w) = args.tracking_coupling {
         options.tracking.coupling_scale = w;
@@ -384,6 +365,7 @@ fn main() {
         "alignment_rounds": args.alignment_rounds, "restart_facings": args.restart_facings,
         "shape_inertia": args.shape_inertia,
         "fusion_fit": args.fusion_fit,
+        "poses_fit": args.poses_fit,
         "fusion_shape_prior": args.fusion_shape_prior,
         "tracking_coupling": args.tracking_coupling,
         "model_only_iterations": args.model_only_iterations,

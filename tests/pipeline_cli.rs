@@ -72,6 +72,8 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
         "2.5",
         "--fusion-shape-prior",
         "0.0002",
+        "--poses-fit",
+        "0.5",
     ]);
     assert!(ok, "{err}");
     for f in [
@@ -116,6 +118,7 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
     assert_eq!(p["tracking"]["coupling_scale"], 2.5, "{p}");
     assert_eq!(p["fusion"]["shape_prior"], 0.0002, "{p}");
     assert_eq!(json["fusion_shape"]["shape_prior"], 0.0002, "{json}");
+    assert_eq!(p["poses"]["fit_weight"], 0.5, "{p}");
     assert!(p["fusion_scan"]["max_inward_offset_mm"].is_f64(), "{p}");
     let (ok, err) = run(&["fit", &s(&scans), "-o", &s(&out), "--shape-inertia=-1"]);
     assert!(!ok && err.contains("shape inertia"), "{err}");
@@ -123,6 +126,8 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
     assert!(!ok && err.contains("tracking coupling"), "{err}");
     let (ok, err) = run(&["fit", &s(&scans), "-o", &s(&out), "--fusion-shape-prior=-1"]);
     assert!(!ok && err.contains("fusion shape prior"), "{err}");
+    let (ok, err) = run(&["fit", &s(&scans), "-o", &s(&out), "--poses-fit=-1"]);
+    assert!(!ok && err.contains("poses fit weight"), "{err}");
     let fitted = &json["frames"][0];
     assert!(
         fitted["tracking"]["energies"]["foot_flat"].is_f64(),

@@ -5,7 +5,7 @@
 
 mod pipeline_common;
 
-use bodyfuse::fit::{footwear, Footwear};
+use bodyfuse::fit::{footwear, Footwear, SingleFrameOptions};
 use bodyfuse::io::convention::{Bounds, Choice, Units, UpAxis};
 use bodyfuse::io::ply::{read_ply, write_ply_to_vec, Format};
 use bodyfuse::model::default_model::default_model;
@@ -66,17 +66,24 @@ fn colour_segmentation_gives_accurate_detailed_bodies() {
     }
     let s = score(model, r, truth());
     let fusion = fusion_posed_mm(model, r, truth());
-    let baseline = model_only_mm(model, r, truth());
+    let poses = model_only_mm(model, r, truth());
+    // The baseline of earlier methods: each frame's model alone (shape and pose parameters),
+    // fitted with section 4.1's terms at the paper's weights and the true labels.
+    let single = single_frame_errors(model, truth(), &SingleFrameOptions::default());
+    let baseline = single.iter().map(|e| e.1).sum::<f64>() / single.len() as f64;
     eprintln!(
-        "colour: detailed {:.2} mm, fusion posed {:.2}, canonical {:.2}, model-only {:.2}",
-        s.detailed_mm, fusion, s.fusion_mm, baseline
+        "colour: detailed {:.2} mm, fusion posed {:.2}, canonical {:.2}, the pipeline's \
+         model-only poses {poses:.2}, the model-only baseline {baseline:.2}",
+        s.detailed_mm, fusion, s.fusion_mm
     );
     assert!(s.detailed_mm < 4.5, "detailed {:.2} mm", s.detailed_mm);
     assert!(fusion < 4.8, "fusion posed {:.2} mm", fusion);
     assert!(s.fusion_mm < 7.0, "fusion canonical {:.2} mm", s.fusion_mm);
+    // The unposing poses, pulled lightly toward the cloth, are close to the truth too.
+    assert!(poses < 4.5, "model-only poses {poses:.2} mm");
     assert!(
         s.detailed_mm < baseline,
-        "detailed {:.2} mm not better than model-only {baseline:.2}",
+        "detailed {:.2} mm not better than the model-only baseline {baseline:.2}",
         s.detailed_mm
     );
 }

@@ -91,6 +91,7 @@ pub fn run(args: &DemoArgs) -> Result<(), String> {
         weights: None,
         shape_inertia: None,
         fusion_fit: None,
+        poses_fit: None,
         fusion_shape_prior: None,
         tracking_coupling: None,
         threads: args.threads,

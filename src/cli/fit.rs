@@ -69,6 +69,11 @@ pub struct FitArgs {
     /// per-frame stages).
     #[arg(long)]
     pub fusion_fit: Option<f64>,
+    /// lambda_fit of the per-frame model-only fits whose poses unpose the alignments and whose
+    /// mean shape starts the fusion (default 0.3, whatever `--weights` sets for the other
+    /// per-frame stages).
+    #[arg(long)]
+    pub poses_fit: Option<f64>,
     /// Weight of the shape prior |beta|^2 in the fusion shape (Eq. 7; default 1e-4 where some
     /// points are skin, 0 all cloth): how strongly the body under loose cloth leans toward the
     /// shape space's mean. 0 for skirts and dresses (the prior breaks their fits further).
@@ -286,6 +291,9 @@ pub fn options(args: &FitArgs) -> Result<PipelineOptions, String> {
     }
     if let Some(w) = args.fusion_fit {
         o.fusion.fit_weight = Some(w);
+    }
+    if let Some(w) = args.poses_fit {
+        o.poses.fit_weight = Some(w);
     }
     if let Some(w) = args.fusion_shape_prior {
         o.fusion.shape_prior = Some(w);

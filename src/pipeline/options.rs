@@ -144,6 +144,13 @@ impl PipelineOptions {
             return Err(format!("fusion fit weight = {w} must be finite and >= 0"));
         }
         if let Some(w) = self
+            .poses
+            .fit_weight
+            .filter(|w| !(w.is_finite() && *w >= 0.0))
+        {
+            return Err(format!("poses fit weight = {w} must be finite and >= 0"));
+        }
+        if let Some(w) = self
             .fusion
             .shape_prior
             .filter(|w| !(w.is_finite() && *w >= 0.0))
@@ -287,6 +294,9 @@ impl Default for AlignmentOptions {
     }
 }
 
+/// The default [`PoseOptions::fit_weight`].
+pub const POSES_FIT_WEIGHT: f64 = 0.3;
+
 /// The per-frame model-only fits that give the poses the alignments are unposed with.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PoseOptions {
@@ -294,6 +304,11 @@ pub struct PoseOptions {
     pub points: usize,
     /// Solver limits.
     pub solver: SolverOptions,
+    /// lambda_fit of these fits (`None`: the per-frame `weights.fit`). 0.3 by default, a tenth
+    /// of the paper's 3: these bodies unpose the alignments and start Eq. 7, and a body held
+    /// to the shape space cannot follow loose cloth locally, so a strong pull towards it moves
+    /// the whole body (beta, the pelvis, the knees) instead (`docs/pipeline.md`).
+    pub fit_weight: Option<f64>,
 }
 
 impl Default for PoseOptions {
@@ -305,6 +320,7 @@ impl Default for PoseOptions {
                 relative_tolerance: 1e-4,
                 ..SolverOptions::default()
             },
+            fit_weight: Some(POSES_FIT_WEIGHT),
         }
     }
 }
@@ -333,8 +349,8 @@ pub struct FusionOptions {
     /// had, and with lambda_fit 3 it swells the body towards it (`docs/pipeline.md`).
     pub fit_weight: Option<f64>,
     /// Weight of the shape prior `|beta|^2` in Eq. 7 (beta in standard deviations; `None`, the
-    /// default: [`super::fusion_shape::SHAPE_PRIOR_WITH_SKIN`] when the fusion scan has skin
-    /// points, 0 when every point is cloth). Under loose cloth no data reach the body, and with
+    /// default: [`super::fusion_shape::default_shape_prior`], 1e-4 when the fusion scan has skin
+    /// points and its start lies within the shape space, 0 all cloth). Under loose cloth no data reach the body, and with
     /// skin holding the rest the shape space's extrapolation sets the legs and torso (the
     /// t-shirt's thighs 5 mm too wide); a weak prior picks the likelier of the bodies the scans
     /// allow. All cloth, the body already sits inside the scans and the prior made it worse.
@@ -484,6 +500,10 @@ mod tests {
         o.fusion.fit_weight = Some(f64::NAN);
         assert!(o.validate().unwrap_err().contains("fusion fit weight"));
         o.fusion.fit_weight = None;
+        assert!(o.validate().is_ok());
+        o.poses.fit_weight = Some(-0.3);
+        assert!(o.validate().unwrap_err().contains("poses fit weight"));
+        o.poses.fit_weight = None;
         assert!(o.validate().is_ok());
         o.fusion.shape_prior = Some(-1e-4);
         assert!(o.validate().unwrap_err().contains("fusion shape prior"));

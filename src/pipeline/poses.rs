@@ -29,8 +29,10 @@ pub fn body_pose(
     let mut state = frame.alignment.state.model_only();
     let allowance = options.pose_guard.allowance(model, &state, &scan)?;
     let ground = options.ground_under(&scan);
+    let mut weights = options.weights;
+    weights.fit = o.fit_weight.unwrap_or(weights.fit);
     let objective = Objective {
-        weights: options.weights,
+        weights,
         scales: options.scales,
         floor: ground.floor,
         sole: ground.sole,

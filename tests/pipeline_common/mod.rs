@@ -3,9 +3,13 @@
 #![allow(dead_code)]
 
 use bodyfuse::eval::registration_error;
+use bodyfuse::fit::{fit_single_frame, FitScan, NoProgress, SingleFrameOptions};
 use bodyfuse::geometry::TriMesh;
-use bodyfuse::model::BodyModel;
-use bodyfuse::pipeline::{FrameSelection, ProvidedLabels, ScanSequence, SequenceResult};
+use bodyfuse::model::{BodyModel, PosedBody};
+use bodyfuse::pipeline::parallel::for_each_frame;
+use bodyfuse::pipeline::{
+    prepare_input, FrameSelection, NoPipelineProgress, ProvidedLabels, ScanSequence, SequenceResult,
+};
 use bodyfuse::synth::files::scan_ply;
 use bodyfuse::synth::{fit_labels, Generator, SynthConfig};
 use glam::DVec3;
@@ -194,4 +198,41 @@ pub fn fusion_posed_mm(model: &BodyModel, result: &SequenceResult, truth: &Synth
         })
         .collect();
     errors.iter().sum::<f64>() / errors.len().max(1) as f64
+}
+
+/// Per frame: the error of a single-frame fit (section 4.1, the true labels, `options`) and of
+/// its model-only stage, the baseline of earlier methods (shape and pose parameters only), in
+/// mm; NaN for a frame whose fit fails.
+pub fn single_frame_errors(
+    model: &BodyModel,
+    truth: &Synthetic,
+    options: &SingleFrameOptions,
+) -> Vec<(f64, f64)> {
+    let input = prepare_input(
+        truth.sequence(),
+        bodyfuse::io::convention::Choice::Auto,
+        bodyfuse::io::convention::Choice::Auto,
+        None,
+    )
+    .expect("synthetic input");
+    for_each_frame(input.frames.len(), &mut NoPipelineProgress, |k, _| {
+        let f = &truth.frames[k];
+        let labels = fit_labels(&f.labels);
+        let scan = FitScan::new(&input.frames[k].points, Some(&labels)).expect("scan");
+        match fit_single_frame(model, &scan, options, &mut NoProgress) {
+            Ok(fit) => {
+                let m = &fit.model_only;
+                let model_only = PosedBody::new(model, m.template_ref(), &m.beta, &m.pose).vertices;
+                (
+                    error_mm(model, &fit.posed, &f.body),
+                    error_mm(model, &model_only, &f.body),
+                )
+            }
+            Err(e) => {
+                eprintln!("  single-frame fit of {} failed: {e}", f.stem);
+                (f64::NAN, f64::NAN)
+            }
+        }
+    })
+    .expect("not cancelled")
 }
