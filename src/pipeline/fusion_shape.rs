@@ -17,6 +17,7 @@ use super::free_form::FreeFormSteps;
 use super::fusion_scan::FusionScan;
 use super::options::PipelineOptions;
 use super::progress::FitRelay;
+use crate::fit::prior_term::SHAPE_BOUND;
 use crate::fit::skin_weight::set_skin_weights_from_alignment;
 use crate::fit::{
     minimize, Energies, FitError, FitScan, FitStage, FitState, FreeVariables, Objective, Problem,
@@ -49,6 +50,21 @@ pub struct FusionShape {
 /// ([`super::FusionOptions::shape_prior`]).
 pub const SHAPE_PRIOR_WITH_SKIN: f64 = 1e-4;
 
+/// The weight of Eq. 7's shape prior when [`super::FusionOptions::shape_prior`] is `None`:
+/// [`SHAPE_PRIOR_WITH_SKIN`] where the fusion scan has skin points and the start (the
+/// alignments' mean shape) lies within [`SHAPE_BOUND`] standard deviations of the mean on
+/// every component, else 0. All cloth, the prior lost; a start beyond the bound describes no
+/// body of the shape space (all-skin alignments that fill a skirt reach 18-114 sd), and a pull
+/// toward the mean from there made the skirt's fusion shape worse.
+pub fn default_shape_prior(skin: bool, start_beta: &[f64]) -> f64 {
+    let plausible = start_beta.iter().all(|b| b.abs() <= SHAPE_BOUND);
+    if skin && plausible {
+        SHAPE_PRIOR_WITH_SKIN
+    } else {
+        0.0
+    }
+}
+
 /// The step names reported to progress.
 pub const FUSION_SHAPE_ONLY: FitStage = FitStage::Custom("fusion shape-only");
 /// The free-form steps' name.
@@ -67,10 +83,9 @@ pub fn fit_fusion_shape(
         .with_point_weights(&fusion.point_weights().collect::<Vec<f64>>())?;
     let mut weights = options.weights;
     weights.fit = o.fit_weight.unwrap_or(weights.fit);
-    let skin = scan.skin_count() > 0;
     weights.shape_prior = o
         .shape_prior
-        .unwrap_or(if skin { SHAPE_PRIOR_WITH_SKIN } else { 0.0 });
+        .unwrap_or_else(|| default_shape_prior(scan.skin_count() > 0, start_beta));
     let objective = Objective {
         weights,
         scales: options.scales,
@@ -144,4 +159,21 @@ fn set_weights(
     let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose);
     let mesh = TriMesh::new(posed.vertices, model.data().triangles.clone())?;
     set_skin_weights_from_alignment(scan, &mesh, &options.skin_weight)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_prior_needs_skin_and_a_start_within_the_shape_space() {
+        let near = [1.9, -2.0, 0.3];
+        assert_eq!(default_shape_prior(true, &near), SHAPE_PRIOR_WITH_SKIN);
+        assert_eq!(default_shape_prior(false, &near), 0.0);
+        let bound = [SHAPE_BOUND, -SHAPE_BOUND];
+        assert_eq!(default_shape_prior(true, &bound), SHAPE_PRIOR_WITH_SKIN);
+        let filled_skirt = [0.5, -28.6, 3.0];
+        assert_eq!(default_shape_prior(true, &filled_skirt), 0.0);
+        assert_eq!(default_shape_prior(true, &[f64::NAN]), 0.0);
+    }
 }
