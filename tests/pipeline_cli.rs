@@ -118,7 +118,8 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
     assert_eq!(p["tracking"]["coupling_scale"], 2.5, "{p}");
     assert_eq!(p["fusion"]["shape_prior"], 0.0002, "{p}");
     assert_eq!(json["fusion_shape"]["shape_prior"], 0.0002, "{json}");
-    assert_eq!(p["poses"]["fit_weight"], 0.5, "{p}");
+    assert_eq!(p["poses"]["fit_weight"]["with_skin"], 0.5, "{p}");
+    assert_eq!(p["poses"]["fit_weight"]["without_skin"], 0.5, "{p}");
     assert!(p["fusion_scan"]["max_inward_offset_mm"].is_f64(), "{p}");
     let (ok, err) = run(&["fit", &s(&scans), "-o", &s(&out), "--shape-inertia=-1"]);
     assert!(!ok && err.contains("shape inertia"), "{err}");

@@ -70,8 +70,8 @@ pub struct FitArgs {
     #[arg(long)]
     pub fusion_fit: Option<f64>,
     /// lambda_fit of the per-frame model-only fits whose poses unpose the alignments and whose
-    /// mean shape starts the fusion (default 0.3, whatever `--weights` sets for the other
-    /// per-frame stages).
+    /// mean shape starts the fusion (default 0.3 on frames with skin points, whatever
+    /// `--weights` sets for the other per-frame stages; on frames without, the same as those).
     #[arg(long)]
     pub poses_fit: Option<f64>,
     /// Weight of the shape prior |beta|^2 in the fusion shape (Eq. 7; default 1e-4 where some

@@ -294,8 +294,9 @@ impl Default for AlignmentOptions {
     }
 }
 
-/// The default [`PoseOptions::fit_weight`].
-pub const POSES_FIT_WEIGHT: f64 = 0.3;
+/// lambda_fit of a model-only pose fit on a frame with skin points, by default
+/// ([`PoseOptions::fit_weight_for`]).
+pub const POSES_FIT_WEIGHT_WITH_SKIN: f64 = 0.3;
 
 /// The per-frame model-only fits that give the poses the alignments are unposed with.
 #[derive(Clone, Debug, PartialEq)]
@@ -304,11 +305,25 @@ pub struct PoseOptions {
     pub points: usize,
     /// Solver limits.
     pub solver: SolverOptions,
-    /// lambda_fit of these fits (`None`: the per-frame `weights.fit`). 0.3 by default, a tenth
-    /// of the paper's 3: these bodies unpose the alignments and start Eq. 7, and a body held
-    /// to the shape space cannot follow loose cloth locally, so a strong pull towards it moves
-    /// the whole body (beta, the pelvis, the knees) instead (`docs/pipeline.md`).
+    /// lambda_fit of these fits (`None`, the default: [`PoseOptions::fit_weight_for`]).
     pub fit_weight: Option<f64>,
+}
+
+impl PoseOptions {
+    /// lambda_fit of the model-only fit of a frame: `fit_weight`, or by default
+    /// [`POSES_FIT_WEIGHT_WITH_SKIN`] (a tenth of the paper's 3) where the frame has skin
+    /// points and `weights_fit` (the other per-frame stages') where it has none. These bodies
+    /// unpose the alignments and start Eq. 7, and a body held to the shape space cannot follow
+    /// loose cloth locally, so a strong pull towards it moves the whole body instead; with skin
+    /// holding the body, a light pull is enough. Without skin points E_fit is the only term
+    /// that draws the body to the scan, and the light pull lost there (`docs/pipeline.md`).
+    pub fn fit_weight_for(&self, has_skin: bool, weights_fit: f64) -> f64 {
+        self.fit_weight.unwrap_or(if has_skin {
+            POSES_FIT_WEIGHT_WITH_SKIN
+        } else {
+            weights_fit
+        })
+    }
 }
 
 impl Default for PoseOptions {
@@ -320,7 +335,7 @@ impl Default for PoseOptions {
                 relative_tolerance: 1e-4,
                 ..SolverOptions::default()
             },
-            fit_weight: Some(POSES_FIT_WEIGHT),
+            fit_weight: None,
         }
     }
 }
@@ -505,6 +520,16 @@ mod tests {
         assert!(o.validate().unwrap_err().contains("poses fit weight"));
         o.poses.fit_weight = None;
         assert!(o.validate().is_ok());
+        // By default the pose fits pull lightly where skin holds the body, as the other
+        // per-frame stages without it; a weight given holds for both.
+        assert_eq!(
+            o.poses.fit_weight_for(true, 3.0),
+            POSES_FIT_WEIGHT_WITH_SKIN
+        );
+        assert_eq!(o.poses.fit_weight_for(false, 3.0), 3.0);
+        o.poses.fit_weight = Some(0.5);
+        assert_eq!(o.poses.fit_weight_for(true, 3.0), 0.5);
+        assert_eq!(o.poses.fit_weight_for(false, 3.0), 0.5);
         o.fusion.shape_prior = Some(-1e-4);
         assert!(o.validate().unwrap_err().contains("fusion shape prior"));
         o.fusion.shape_prior = None;

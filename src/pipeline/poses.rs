@@ -30,7 +30,7 @@ pub fn body_pose(
     let allowance = options.pose_guard.allowance(model, &state, &scan)?;
     let ground = options.ground_under(&scan);
     let mut weights = options.weights;
-    weights.fit = o.fit_weight.unwrap_or(weights.fit);
+    weights.fit = o.fit_weight_for(scan.skin_count() > 0, weights.fit);
     let objective = Objective {
         weights,
         scales: options.scales,
