@@ -8,7 +8,7 @@
 //! plus seconds per stage and peak memory.
 //!
 //! `cargo bench --bench accuracy -- [--quick] [--outfits a,b] [--motions a,b] [--frames N]
-//! [--points P] [--threads N] [--seed S] [--no-single] [--keep-floor]
+//! [--points P] [--threads N] [--seed S] [--no-single] [--no-all-cloth] [--keep-floor]
 //! [--footwear auto|shoes|barefoot] [--restart never|poor|always] [--no-recovery] [--pose-guard off|all-cloth|always] [--pose-guard-weight W]
 //! [--pose-guard-slack METRES] [--alignment-rounds N]
 //! [--restart-facings N] [--model-only-points N] [--model-only-iterations N]
@@ -27,21 +27,16 @@
 #[path = "../tests/pipeline_common/mod.rs"]
 mod common;
 
-use bodyfuse::fit::{
-    fit_single_frame, AgreementLimits, FitScan, Footwear, NoProgress, SingleFrameOptions,
-};
+use bodyfuse::fit::{AgreementLimits, Footwear, SingleFrameOptions};
 use bodyfuse::model::default_model::default_model;
-use bodyfuse::model::{BodyModel, PosedBody};
-use bodyfuse::pipeline::parallel::for_each_frame;
+use bodyfuse::model::BodyModel;
 use bodyfuse::pipeline::segmentation::default_segmenter;
 use bodyfuse::pipeline::{
-    fit_sequence_with, prepare_input, NoPipelineProgress, PipelineOptions, Restart, SequenceResult,
-    StageTimings,
+    fit_sequence_with, NoPipelineProgress, PipelineOptions, Restart, SequenceResult, StageTimings,
 };
-use bodyfuse::synth::fit_labels;
 use bodyfuse::synth::motion::MOTIONS;
 use bodyfuse::synth::outfit::OUTFITS;
-use common::{error_mm, fusion_posed_mm, score, single_frame_errors, synthetic, Synthetic};
+use common::{fusion_posed_mm, score, single_frame_errors, synthetic, Synthetic};
 use serde_json::json;
 use std::time::Instant;
 
@@ -53,6 +48,8 @@ struct Args {
     threads: usize,
     seed: u64,
     single: bool,
+    /// Run the all-cloth pipeline too (`--no-all-cloth`: with colour only).
+    all_cloth: bool,
     keep_floor: bool,
     footwear: Footwear,
     restart: Option<String>,
@@ -82,6 +79,7 @@ fn parse_args() -> Args {
         threads: 1,
         seed: 0,
         single: true,
+        all_cloth: true,
         keep_floor: false,
         footwear: Footwear::Auto,
         restart: None,
@@ -119,6 +117,7 @@ fn parse_args() -> Args {
             "--threads" => a.threads = value().parse().expect("--threads N"),
             "--seed" => a.seed = value().parse().expect("--seed S"),
             "--no-single" => a.single = false,
+            "--no-all-cloth" => a.all_cloth = false,
             "--keep-floor" => a.keep_floor = true,
             "--footwear" => a.footwear = value().parse().unwrap_or_else(|e| panic!("{e}")),
             "--restart" => a.restart = Some(value()),
@@ -311,11 +310,19 @@ fn main() {
                 gt.detailed_mm,
                 gt_result.timings.total
             );
-            let (cloth_result, cloth, cloth_canonical) = run_pipeline(model, &truth, true, &args);
-            eprintln!(
-                "  all cloth: fusion {:.2} mm (canonical {:.2}), detailed {:.2} mm ({:.0} s)",
-                cloth.fusion_mm, cloth_canonical, cloth.detailed_mm, cloth_result.timings.total
-            );
+            let all_cloth = args.all_cloth.then(|| {
+                let (result, cloth, canonical) = run_pipeline(model, &truth, true, &args);
+                eprintln!(
+                    "  all cloth: fusion {:.2} mm (canonical {:.2}), detailed {:.2} mm ({:.0} s)",
+                    cloth.fusion_mm, canonical, cloth.detailed_mm, result.timings.total
+                );
+                json!({"fusion_mm": cloth.fusion_mm, "fusion_canonical_mm": canonical,
+                    "detailed_mm": cloth.detailed_mm,
+                    "per_frame_mm": cloth.frames.iter().map(|f| f.1).collect::<Vec<_>>(),
+                    "timings": timings_json(&result.timings, result.fitted().count()),
+                    "alignment_starts": alignment_starts(&result),
+                    "warnings": result.warnings})
+            });
             let (single, model_only) = if args.single {
                 let t = Instant::now();
                 let s = single_frames(model, &truth, &args);
@@ -344,12 +351,7 @@ fn main() {
                     "timings": timings_json(&gt_result.timings, fitted),
                     "alignment_starts": alignment_starts(&gt_result),
                     "warnings": gt_result.warnings},
-                "all_cloth": {"fusion_mm": cloth.fusion_mm, "fusion_canonical_mm": cloth_canonical,
-                    "detailed_mm": cloth.detailed_mm,
-                    "per_frame_mm": cloth.frames.iter().map(|f| f.1).collect::<Vec<_>>(),
-                    "timings": timings_json(&cloth_result.timings, cloth_result.fitted().count()),
-                    "alignment_starts": alignment_starts(&cloth_result),
-                    "warnings": cloth_result.warnings},
+                "all_cloth": all_cloth,
                 "synth_s": synth_s,
             }));
         }
@@ -359,7 +361,7 @@ fn main() {
     let report = json!({
         "benchmark": "bodyfuse accuracy (synthetic sequences, paper section 6.2 metric)",
         "frames": args.frames, "points": args.points, "threads": args.threads, "seed": args.seed,
-        "keep_floor": args.keep_floor, "footwear": args.footwear.name(), "restart": args.restart, "recovery": args.recovery,
+        "keep_floor": args.keep_floor, "all_cloth": args.all_cloth, "footwear": args.footwear.name(), "restart": args.restart, "recovery": args.recovery,
         "pose_guard": args.pose_guard,
         "pose_guard_weight": args.pose_guard_weight, "pose_guard_slack": args.pose_guard_slack,
         "alignment_rounds": args.alignment_rounds, "restart_facings": args.restart_facings,
