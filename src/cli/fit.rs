@@ -75,8 +75,8 @@ pub struct FitArgs {
     #[arg(long)]
     pub poses_fit: Option<f64>,
     /// Weight of the shape prior |beta|^2 in the fusion shape (Eq. 7; default 1e-4 where some
-    /// points are skin, 0 all cloth): how strongly the body under loose cloth leans toward the
-    /// shape space's mean. 0 for skirts and dresses (the prior breaks their fits further).
+    /// points are skin and the alignments' mean shape lies within 10 sd of the mean, else 0):
+    /// how strongly the body under loose cloth leans toward the shape space's mean.
     #[arg(long)]
     pub fusion_shape_prior: Option<f64>,
     /// lambda_cpl of the tracking (Eq. 8) as a multiple of the coupling weight: how firmly each
