@@ -52,8 +52,8 @@ pub const SHAPE_PRIOR_WITH_SKIN: f64 = 1e-4;
 
 /// The weight of Eq. 7's shape prior when [`super::FusionOptions::shape_prior`] is `None`:
 /// [`SHAPE_PRIOR_WITH_SKIN`] where the fusion scan has skin points and the start (the
-/// alignments' mean shape) lies within [`SHAPE_BOUND`] standard deviations of the mean on
-/// every component, else 0. All cloth, the prior lost; a start beyond the bound describes no
+/// model-only poses' mean shape; in a refinement round the previous fusion shape's) lies
+/// within [`SHAPE_BOUND`] standard deviations of the mean on every component, else 0. All cloth, the prior lost; a start beyond the bound describes no
 /// body of the shape space (all-skin alignments that fill a skirt reach 18-114 sd), and a pull
 /// toward the mean from there made the skirt's fusion shape worse.
 pub fn default_shape_prior(skin: bool, start_beta: &[f64]) -> f64 {

@@ -365,10 +365,11 @@ pub struct FusionOptions {
     pub fit_weight: Option<f64>,
     /// Weight of the shape prior `|beta|^2` in Eq. 7 (beta in standard deviations; `None`, the
     /// default: [`super::fusion_shape::default_shape_prior`], 1e-4 when the fusion scan has skin
-    /// points and its start lies within the shape space, 0 all cloth). Under loose cloth no data reach the body, and with
-    /// skin holding the rest the shape space's extrapolation sets the legs and torso (the
-    /// t-shirt's thighs 5 mm too wide); a weak prior picks the likelier of the bodies the scans
-    /// allow. All cloth, the body already sits inside the scans and the prior made it worse.
+    /// points and its start lies within the shape space, 0 all cloth). Under loose cloth no
+    /// data reach the body, and with skin holding the rest the shape space's extrapolation
+    /// sets the legs and torso (the t-shirt's thighs 5 mm too wide); a weak prior picks the
+    /// likelier of the bodies the scans allow. All cloth, the body already sits inside the
+    /// scans and the prior made it worse.
     /// The paper's Eq. 7 has none (`Some(0.0)`); measured in `docs/pipeline.md`.
     pub shape_prior: Option<f64>,
 }
