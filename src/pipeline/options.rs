@@ -136,27 +136,6 @@ impl PipelineOptions {
         if !(self.alignment.max_median_distance > 0.0) {
             return Err("the alignment's acceptance distance must be positive".into());
         }
-        if let Some(w) = self
-            .fusion
-            .fit_weight
-            .filter(|w| !(w.is_finite() && *w >= 0.0))
-        {
-            return Err(format!("fusion fit weight = {w} must be finite and >= 0"));
-        }
-        if let Some(w) = self
-            .poses
-            .fit_weight
-            .filter(|w| !(w.is_finite() && *w >= 0.0))
-        {
-            return Err(format!("poses fit weight = {w} must be finite and >= 0"));
-        }
-        if let Some(w) = self
-            .fusion
-            .shape_prior
-            .filter(|w| !(w.is_finite() && *w >= 0.0))
-        {
-            return Err(format!("fusion shape prior = {w} must be finite and >= 0"));
-        }
         if let Some(r) = &self.alignment.recovery {
             if !(r.energy_ratio.is_finite() && r.energy_ratio >= 1.0) {
                 return Err(format!(
@@ -165,15 +144,17 @@ impl PipelineOptions {
                 ));
             }
         }
-        let inertia = self.alignment.shape_inertia;
-        if !(inertia.is_finite() && inertia >= 0.0) {
-            return Err(format!("shape inertia = {inertia} must be finite and >= 0"));
-        }
-        let coupling = self.tracking.coupling_scale;
-        if !(coupling.is_finite() && coupling >= 0.0) {
-            return Err(format!(
-                "tracking coupling = {coupling} must be finite and >= 0"
-            ));
+        // Stage settings that must be finite and non-negative where they are set.
+        for (name, v) in [
+            ("fusion fit weight", self.fusion.fit_weight),
+            ("poses fit weight", self.poses.fit_weight),
+            ("fusion shape prior", self.fusion.shape_prior),
+            ("shape inertia", Some(self.alignment.shape_inertia)),
+            ("tracking coupling", Some(self.tracking.coupling_scale)),
+        ] {
+            if let Some(v) = v.filter(|v| !(v.is_finite() && *v >= 0.0)) {
+                return Err(format!("{name} = {v} must be finite and >= 0"));
+            }
         }
         Ok(())
     }
