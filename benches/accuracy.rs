@@ -13,7 +13,7 @@
 //! [--pose-guard-slack METRES] [--alignment-rounds N]
 //! [--restart-facings N] [--model-only-points N] [--model-only-iterations N]
 //! [--shape-inertia W] [--fusion-fit W] [--poses-fit W] [--fusion-shape-prior W]
-//! [--tracking-coupling W] [--json PATH]`
+//! [--fusion-skin-consistency MM] [--tracking-coupling W] [--json PATH]`
 //! Defaults: every outfit and motion, 30 frames of 150,000 points, one thread. `--quick`:
 //! soccer and shortlong, hips, 8 frames of 30,000 points. `--keep-floor`: fit the scans' floor
 //! points (as cloth) instead of dropping them. `--restart`: when a frame's alignment also starts
@@ -63,6 +63,7 @@ struct Args {
     fusion_fit: Option<f64>,
     poses_fit: Option<f64>,
     fusion_shape_prior: Option<f64>,
+    fusion_skin_consistency: Option<f64>,
     tracking_coupling: Option<f64>,
     model_only_iterations: Option<usize>,
     model_only_points: Option<usize>,
@@ -93,6 +94,7 @@ fn parse_args() -> Args {
         fusion_fit: None,
         poses_fit: None,
         fusion_shape_prior: None,
+        fusion_skin_consistency: None,
         tracking_coupling: None,
         model_only_iterations: None,
         model_only_points: None,
@@ -131,6 +133,9 @@ fn parse_args() -> Args {
             "--fusion-fit" => a.fusion_fit = Some(value().parse().expect("W")),
             "--poses-fit" => a.poses_fit = Some(value().parse().expect("W")),
             "--fusion-shape-prior" => a.fusion_shape_prior = Some(value().parse().expect("W")),
+            "--fusion-skin-consistency" => {
+                a.fusion_skin_consistency = Some(value().parse().expect("millimetres"))
+            }
             "--tracking-coupling" => a.tracking_coupling = Some(value().parse().expect("W")),
             "--model-only-iterations" => {
                 a.model_only_iterations = Some(value().parse().expect("N"))
@@ -251,6 +256,9 @@ fn run_pipeline(
     if let Some(w) = args.poses_fit {
         options.poses.fit_weight = Some(w);
     }
+    if let Some(mm) = args.fusion_skin_consistency {
+        options.fusion.skin_consistency = mm * 1e-3;
+    }
     if let Some(w) = args.tracking_coupling {
         options.tracking.coupling_scale = w;
     }
@@ -369,6 +377,7 @@ fn main() {
         "fusion_fit": args.fusion_fit,
         "poses_fit": args.poses_fit,
         "fusion_shape_prior": args.fusion_shape_prior,
+        "fusion_skin_consistency_mm": args.fusion_skin_consistency,
         "tracking_coupling": args.tracking_coupling,
         "model_only_iterations": args.model_only_iterations,
         "model_only_points": args.model_only_points,

@@ -74,6 +74,8 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
         "0.0002",
         "--poses-fit",
         "0.5",
+        "--fusion-skin-consistency",
+        "3",
     ]);
     assert!(ok, "{err}");
     for f in [
@@ -121,6 +123,7 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
     assert_eq!(p["poses"]["fit_weight"]["with_skin"], 0.5, "{p}");
     assert_eq!(p["poses"]["fit_weight"]["without_skin"], 0.5, "{p}");
     assert!(p["fusion_scan"]["max_inward_offset_mm"].is_f64(), "{p}");
+    assert_eq!(p["fusion"]["skin_consistency_mm"], 3.0, "{p}");
     let (ok, err) = run(&["fit", &s(&scans), "-o", &s(&out), "--shape-inertia=-1"]);
     assert!(!ok && err.contains("shape inertia"), "{err}");
     let (ok, err) = run(&["fit", &s(&scans), "-o", &s(&out), "--tracking-coupling=nan"]);
@@ -129,6 +132,14 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
     assert!(!ok && err.contains("fusion shape prior"), "{err}");
     let (ok, err) = run(&["fit", &s(&scans), "-o", &s(&out), "--poses-fit=-1"]);
     assert!(!ok && err.contains("poses fit weight"), "{err}");
+    let (ok, err) = run(&[
+        "fit",
+        &s(&scans),
+        "-o",
+        &s(&out),
+        "--fusion-skin-consistency=-1",
+    ]);
+    assert!(!ok && err.contains("fusion skin consistency"), "{err}");
     let fitted = &json["frames"][0];
     assert!(
         fitted["tracking"]["energies"]["foot_flat"].is_f64(),

@@ -93,6 +93,7 @@ pub fn run(args: &DemoArgs) -> Result<(), String> {
         fusion_fit: None,
         poses_fit: None,
         fusion_shape_prior: None,
+        fusion_skin_consistency: None,
         tracking_coupling: None,
         threads: args.threads,
         json: false,

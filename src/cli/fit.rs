@@ -79,6 +79,11 @@ pub struct FitArgs {
     /// how strongly the body under loose cloth leans toward the shape space's mean.
     #[arg(long)]
     pub fusion_shape_prior: Option<f64>,
+    /// Scale in millimetres of the skin points' consistency weight in the fusion shape (Eq. 7;
+    /// default 2, 0 = off as in the paper): a skin point of the fusion scan weighs
+    /// s^2 / (s^2 + var), var the variance of its unposed position over the frames.
+    #[arg(long, value_name = "MM")]
+    pub fusion_skin_consistency: Option<f64>,
     /// lambda_cpl of the tracking (Eq. 8) as a multiple of the coupling weight: how firmly each
     /// frame's detailed body holds to the fusion shape (default 1).
     #[arg(long)]
@@ -297,6 +302,9 @@ pub fn options(args: &FitArgs) -> Result<PipelineOptions, String> {
     }
     if let Some(w) = args.fusion_shape_prior {
         o.fusion.shape_prior = Some(w);
+    }
+    if let Some(mm) = args.fusion_skin_consistency {
+        o.fusion.skin_consistency = mm * 1e-3;
     }
     if let Some(w) = args.tracking_coupling {
         o.tracking.coupling_scale = w;

@@ -183,6 +183,7 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
             "refine_rounds": o.fusion.refine_rounds,
             "fit_weight": o.fusion.fit_weight.unwrap_or(o.weights.fit),
             "shape_prior": o.fusion.shape_prior,
+            "skin_consistency_mm": o.fusion.skin_consistency * 1e3,
         },
         "tracking": {
             "coupling_scale": o.tracking.coupling_scale, "free_pose": o.tracking.free_pose,

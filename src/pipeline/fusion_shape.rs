@@ -5,7 +5,8 @@
 //!
 //! Every fusion point weighs as much as the surface its vertex stands for
 //! ([`FusionScan::vertex_weight`]), so the sums approximate integrals over the body as a scan's
-//! do, and lambda_fit is [`super::FusionOptions::fit_weight`] (1 by default). Where skin points
+//! do, and lambda_fit is [`super::FusionOptions::fit_weight`] (1 by default). Skin points whose
+//! unposed positions disagree over the frames weigh less ([`skin_consistency_weight`]). Where skin points
 //! hold part of the body, a weak shape prior `|beta|^2` ([`super::FusionOptions::shape_prior`],
 //! not in the paper) chooses among the bodies that loose cloth leaves equally possible.
 //!
@@ -20,8 +21,8 @@ use super::progress::FitRelay;
 use crate::fit::prior_term::SHAPE_BOUND;
 use crate::fit::skin_weight::set_skin_weights_from_alignment;
 use crate::fit::{
-    minimize, Energies, FitError, FitScan, FitStage, FitState, FreeVariables, Objective, Problem,
-    Workspace,
+    minimize, Energies, FitError, FitScan, FitStage, FitState, FreeVariables, Objective,
+    PointLabel, Problem, Workspace,
 };
 use crate::geometry::TriMesh;
 use crate::model::{BodyModel, Pose, PosedBody};
@@ -65,6 +66,18 @@ pub fn default_shape_prior(skin: bool, start_beta: &[f64]) -> f64 {
     }
 }
 
+/// The factor on a skin point's weight in Eq. 7 (not in the paper): `s^2 / (s^2 + var)`, where
+/// `var` (m^2) is the variance of its vertex's unposed position over the frames and `s`
+/// ([`super::FusionOptions::skin_consistency`], metres) the scale; 1 when `s` is 0 (off).
+/// Consistent skin keeps its weight; skin the frames' poses unpose apart counts less.
+pub fn skin_consistency_weight(variance: f64, scale: f64) -> f64 {
+    if scale > 0.0 {
+        scale * scale / (scale * scale + variance.max(0.0))
+    } else {
+        1.0
+    }
+}
+
 /// The step names reported to progress.
 pub const FUSION_SHAPE_ONLY: FitStage = FitStage::Custom("fusion shape-only");
 /// The free-form steps' name.
@@ -79,8 +92,17 @@ pub fn fit_fusion_shape(
     relay: &mut FitRelay,
 ) -> Result<FusionShape, FitError> {
     let o = &options.fusion;
-    let mut scan = FitScan::new(&fusion.points, Some(&fusion.labels))?
-        .with_point_weights(&fusion.point_weights().collect::<Vec<f64>>())?;
+    let point_weights: Vec<f64> = fusion
+        .point_weights()
+        .zip(fusion.point_variance())
+        .zip(&fusion.labels)
+        .map(|((w, var), &label)| match label {
+            PointLabel::Skin => w * skin_consistency_weight(var, o.skin_consistency),
+            PointLabel::Cloth => w,
+        })
+        .collect();
+    let mut scan =
+        FitScan::new(&fusion.points, Some(&fusion.labels))?.with_point_weights(&point_weights)?;
     let mut weights = options.weights;
     weights.fit = o.fit_weight.unwrap_or(weights.fit);
     weights.shape_prior = o
@@ -164,6 +186,21 @@ fn set_weights(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn skin_consistency_weights_spread_skin_down_and_is_off_at_zero() {
+        let s = 0.002;
+        assert_eq!(skin_consistency_weight(0.0, s), 1.0);
+        assert!((skin_consistency_weight(s * s, s) - 0.5).abs() < 1e-15);
+        let (near, far) = (
+            skin_consistency_weight(0.003f64.powi(2), s),
+            skin_consistency_weight(0.008f64.powi(2), s),
+        );
+        assert!(far < near && near < 0.5, "{near} {far}");
+        assert!((far - 4.0 / 68.0).abs() < 1e-12);
+        assert_eq!(skin_consistency_weight(1.0, 0.0), 1.0);
+        assert_eq!(skin_consistency_weight(-1e-9, s), 1.0);
+    }
 
     #[test]
     fn the_default_prior_needs_skin_and_a_start_within_the_shape_space() {

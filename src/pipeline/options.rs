@@ -149,6 +149,10 @@ impl PipelineOptions {
             ("fusion fit weight", self.fusion.fit_weight),
             ("poses fit weight", self.poses.fit_weight),
             ("fusion shape prior", self.fusion.shape_prior),
+            (
+                "fusion skin consistency",
+                Some(self.fusion.skin_consistency),
+            ),
             ("shape inertia", Some(self.alignment.shape_inertia)),
             ("tracking coupling", Some(self.tracking.coupling_scale)),
         ] {
@@ -279,6 +283,9 @@ impl Default for AlignmentOptions {
 /// ([`PoseOptions::fit_weight_for`]).
 pub const POSES_FIT_WEIGHT_WITH_SKIN: f64 = 0.3;
 
+/// The default [`FusionOptions::skin_consistency`] (metres).
+pub const SKIN_CONSISTENCY: f64 = 0.002;
+
 /// The per-frame model-only fits that give the poses the alignments are unposed with.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PoseOptions {
@@ -353,6 +360,15 @@ pub struct FusionOptions {
     /// scans and the prior made it worse.
     /// The paper's Eq. 7 has none (`Some(0.0)`); measured in `docs/pipeline.md`.
     pub shape_prior: Option<f64>,
+    /// Scale s (metres) of the skin points' consistency weight in Eq. 7 (not in the paper;
+    /// 0: off). A skin point of the fusion scan weighs `s^2 / (s^2 + var)` times its area
+    /// weight, `var` the variance of its vertex's unposed position over the frames
+    /// ([`super::fusion_shape::skin_consistency_weight`]). Skin that the frames' poses unpose
+    /// inconsistently (forearms and head under a loose t-shirt: 8 and 4 mm spread, against 3.5
+    /// and 3 in the soccer outfit) then pulls beta less; left at full weight it set the legs
+    /// under loose trousers through the shape space (shins 20 mm short, thighs 20 mm long).
+    /// 2 mm by default (`docs/pipeline.md`).
+    pub skin_consistency: f64,
 }
 
 impl Default for FusionOptions {
@@ -377,6 +393,7 @@ impl Default for FusionOptions {
             refine_rounds: 1,
             fit_weight: Some(1.0),
             shape_prior: None,
+            skin_consistency: SKIN_CONSISTENCY,
         }
     }
 }
@@ -515,6 +532,15 @@ mod tests {
         o.fusion.shape_prior = Some(-1e-4);
         assert!(o.validate().unwrap_err().contains("fusion shape prior"));
         o.fusion.shape_prior = None;
+        assert!(o.validate().is_ok());
+        for bad in [-1e-3, f64::INFINITY] {
+            o.fusion.skin_consistency = bad;
+            assert!(o
+                .validate()
+                .unwrap_err()
+                .contains("fusion skin consistency"));
+        }
+        o.fusion.skin_consistency = 0.0;
         assert!(o.validate().is_ok());
         for ratio in [0.5, f64::NAN] {
             let mut o = PipelineOptions::default();
