@@ -6,9 +6,10 @@
 //! Every fusion point weighs as much as the surface its vertex stands for
 //! ([`FusionScan::vertex_weight`]), so the sums approximate integrals over the body as a scan's
 //! do, and lambda_fit is [`super::FusionOptions::fit_weight`] (1 by default). Skin points whose
-//! unposed positions disagree over the frames weigh less ([`skin_consistency_weight`]). Where skin points
-//! hold part of the body, a weak shape prior `|beta|^2` ([`super::FusionOptions::shape_prior`],
-//! not in the paper) chooses among the bodies that loose cloth leaves equally possible.
+//! unposed positions disagree over the frames weigh less ([`skin_consistency_weight`], not in
+//! the paper). Where skin points hold part of the body, a weak shape prior `|beta|^2`
+//! ([`super::FusionOptions::shape_prior`], not in the paper) chooses among the bodies that loose
+//! cloth leaves equally possible.
 //!
 //! Steps: beta alone from the alignments' mean shape (a clothed body, so E_outside pushes the
 //! surface in from outside where E_fit alone would barely pull a body that started too thin),
@@ -54,9 +55,10 @@ pub const SHAPE_PRIOR_WITH_SKIN: f64 = 1e-4;
 /// The weight of Eq. 7's shape prior when [`super::FusionOptions::shape_prior`] is `None`:
 /// [`SHAPE_PRIOR_WITH_SKIN`] where the fusion scan has skin points and the start (the
 /// model-only poses' mean shape; in a refinement round the previous fusion shape's) lies
-/// within [`SHAPE_BOUND`] standard deviations of the mean on every component, else 0. All cloth, the prior lost; a start beyond the bound describes no
-/// body of the shape space (all-skin alignments that fill a skirt reach 18-114 sd), and a pull
-/// toward the mean from there made the skirt's fusion shape worse.
+/// within [`SHAPE_BOUND`] standard deviations of the mean on every component, else 0. All
+/// cloth, the prior lost; a start beyond the bound describes no body of the shape space
+/// (all-skin alignments that fill a skirt reach 18-114 sd), and a pull toward the mean from
+/// there made the skirt's fusion shape worse.
 pub fn default_shape_prior(skin: bool, start_beta: &[f64]) -> f64 {
     let plausible = start_beta.iter().all(|b| b.abs() <= SHAPE_BOUND);
     if skin && plausible {
@@ -188,7 +190,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn skin_consistency_weights_spread_skin_down_and_is_off_at_zero() {
+    fn skin_consistency_weighs_spread_skin_down_and_is_off_at_zero() {
         let s = 0.002;
         assert_eq!(skin_consistency_weight(0.0, s), 1.0);
         assert!((skin_consistency_weight(s * s, s) - 0.5).abs() < 1e-15);
