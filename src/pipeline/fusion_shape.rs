@@ -80,6 +80,21 @@ pub fn skin_consistency_weight(variance: f64, scale: f64) -> f64 {
     }
 }
 
+/// Each fusion point's weight in Eq. 7: its vertex's area weight
+/// ([`FusionScan::point_weights`]), times [`skin_consistency_weight`] of its vertex's variance
+/// for skin points (`skin_consistency`: the scale s in metres, 0 off).
+pub fn point_weights(fusion: &FusionScan, skin_consistency: f64) -> Vec<f64> {
+    fusion
+        .point_weights()
+        .zip(fusion.point_variance())
+        .zip(&fusion.labels)
+        .map(|((w, var), &label)| match label {
+            PointLabel::Skin => w * skin_consistency_weight(var, skin_consistency),
+            PointLabel::Cloth => w,
+        })
+        .collect()
+}
+
 /// The step names reported to progress.
 pub const FUSION_SHAPE_ONLY: FitStage = FitStage::Custom("fusion shape-only");
 /// The free-form steps' name.
@@ -94,17 +109,8 @@ pub fn fit_fusion_shape(
     relay: &mut FitRelay,
 ) -> Result<FusionShape, FitError> {
     let o = &options.fusion;
-    let point_weights: Vec<f64> = fusion
-        .point_weights()
-        .zip(fusion.point_variance())
-        .zip(&fusion.labels)
-        .map(|((w, var), &label)| match label {
-            PointLabel::Skin => w * skin_consistency_weight(var, o.skin_consistency),
-            PointLabel::Cloth => w,
-        })
-        .collect();
-    let mut scan =
-        FitScan::new(&fusion.points, Some(&fusion.labels))?.with_point_weights(&point_weights)?;
+    let mut scan = FitScan::new(&fusion.points, Some(&fusion.labels))?
+        .with_point_weights(&point_weights(fusion, o.skin_consistency))?;
     let mut weights = options.weights;
     weights.fit = o.fit_weight.unwrap_or(weights.fit);
     weights.shape_prior = o
@@ -202,6 +208,25 @@ mod tests {
         assert!((far - 4.0 / 68.0).abs() < 1e-12);
         assert_eq!(skin_consistency_weight(1.0, 0.0), 1.0);
         assert_eq!(skin_consistency_weight(-1e-9, s), 1.0);
+    }
+
+    #[test]
+    fn only_skin_that_moves_over_the_frames_loses_weight() {
+        // Vertex 0 moves 4 mm between the two frames (variance (2 mm)^2), vertex 1 stays put;
+        // frame 0 labels vertex 0 skin, frame 1 cloth; vertex 1 is skin in both.
+        let a = [DVec3::ZERO, DVec3::X];
+        let b = [DVec3::new(0.0, 0.004, 0.0), DVec3::X];
+        let labels = vec![
+            vec![PointLabel::Skin, PointLabel::Skin],
+            vec![PointLabel::Cloth, PointLabel::Skin],
+        ];
+        let all = vec![vec![true; 2]; 2];
+        let fusion = FusionScan::new(&[&a, &b], &[], &labels, &all).unwrap();
+        // Points in frame order: (frame 0: v0 skin, v1 skin), (frame 1: v0 cloth, v1 skin).
+        let w = point_weights(&fusion, 0.002);
+        assert!((w[0] - 0.5).abs() < 1e-12, "{w:?}");
+        assert_eq!(&w[1..], &[1.0, 1.0, 1.0]);
+        assert_eq!(point_weights(&fusion, 0.0), [1.0; 4]);
     }
 
     #[test]
