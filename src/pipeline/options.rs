@@ -150,7 +150,7 @@ impl PipelineOptions {
             ("poses fit weight", self.poses.fit_weight),
             ("fusion shape prior", self.fusion.shape_prior),
             (
-                "fusion skin consistency",
+                "fusion skin consistency (m)",
                 Some(self.fusion.skin_consistency),
             ),
             ("shape inertia", Some(self.alignment.shape_inertia)),
