@@ -13,7 +13,8 @@
 //! [--pose-guard-slack METRES] [--alignment-rounds N]
 //! [--restart-facings N] [--model-only-points N] [--model-only-iterations N]
 //! [--shape-inertia W] [--fusion-fit W] [--poses-fit W] [--fusion-shape-prior W]
-//! [--fusion-skin-consistency MM] [--tracking-coupling W] [--json PATH]`
+//! [--fusion-skin-consistency MM] [--fusion-beta auto|fitted|poses] [--tracking-coupling W]
+//! [--json PATH]`
 //! Defaults: every outfit and motion, 30 frames of 150,000 points, one thread. `--quick`:
 //! soccer and shortlong, hips, 8 frames of 30,000 points. `--keep-floor`: fit the scans' floor
 //! points (as cloth) instead of dropping them. `--restart`: when a frame's alignment also starts
@@ -32,7 +33,8 @@ use bodyfuse::model::default_model::default_model;
 use bodyfuse::model::BodyModel;
 use bodyfuse::pipeline::segmentation::default_segmenter;
 use bodyfuse::pipeline::{
-    fit_sequence_with, NoPipelineProgress, PipelineOptions, Restart, SequenceResult, StageTimings,
+    fit_sequence_with, FusionBeta, NoPipelineProgress, PipelineOptions, Restart, SequenceResult,
+    StageTimings,
 };
 use bodyfuse::synth::motion::MOTIONS;
 use bodyfuse::synth::outfit::OUTFITS;
@@ -64,6 +66,7 @@ struct Args {
     poses_fit: Option<f64>,
     fusion_shape_prior: Option<f64>,
     fusion_skin_consistency: Option<f64>,
+    fusion_beta: FusionBeta,
     tracking_coupling: Option<f64>,
     model_only_iterations: Option<usize>,
     model_only_points: Option<usize>,
@@ -95,6 +98,7 @@ fn parse_args() -> Args {
         poses_fit: None,
         fusion_shape_prior: None,
         fusion_skin_consistency: None,
+        fusion_beta: FusionBeta::Auto,
         tracking_coupling: None,
         model_only_iterations: None,
         model_only_points: None,
@@ -136,6 +140,7 @@ fn parse_args() -> Args {
             "--fusion-skin-consistency" => {
                 a.fusion_skin_consistency = Some(value().parse().expect("millimetres"))
             }
+            "--fusion-beta" => a.fusion_beta = value().parse().unwrap_or_else(|e| panic!("{e}")),
             "--tracking-coupling" => a.tracking_coupling = Some(value().parse().expect("W")),
             "--model-only-iterations" => {
                 a.model_only_iterations = Some(value().parse().expect("N"))
@@ -259,6 +264,7 @@ fn run_pipeline(
     if let Some(mm) = args.fusion_skin_consistency {
         options.fusion.skin_consistency = mm * 1e-3;
     }
+    options.fusion.beta = args.fusion_beta;
     if let Some(w) = args.tracking_coupling {
         options.tracking.coupling_scale = w;
     }
@@ -326,6 +332,7 @@ fn main() {
                 );
                 json!({"fusion_mm": cloth.fusion_mm, "fusion_canonical_mm": canonical,
                     "detailed_mm": cloth.detailed_mm,
+                    "fusion_beta_held": result.fusion_shape.beta_held,
                     "per_frame_mm": cloth.frames.iter().map(|f| f.1).collect::<Vec<_>>(),
                     "timings": timings_json(&result.timings, result.fitted().count()),
                     "alignment_starts": alignment_starts(&result),
@@ -355,6 +362,8 @@ fn main() {
                     "detailed_mm": gt.detailed_mm,
                     "segmentation": gt_result.segmentation_mode,
                     "skin_fraction": gt_result.skin_fraction,
+                    "leg_skin_fraction": gt_result.fusion_shape.leg_skin_fraction,
+                    "fusion_beta_held": gt_result.fusion_shape.beta_held,
                     "per_frame_mm": gt.frames.iter().map(|f| f.1).collect::<Vec<_>>(),
                     "timings": timings_json(&gt_result.timings, fitted),
                     "alignment_starts": alignment_starts(&gt_result),
@@ -378,6 +387,7 @@ fn main() {
         "poses_fit": args.poses_fit,
         "fusion_shape_prior": args.fusion_shape_prior,
         "fusion_skin_consistency_mm": args.fusion_skin_consistency,
+        "fusion_beta": args.fusion_beta.name(),
         "tracking_coupling": args.tracking_coupling,
         "model_only_iterations": args.model_only_iterations,
         "model_only_points": args.model_only_points,

@@ -76,6 +76,8 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
         "0.5",
         "--fusion-skin-consistency",
         "3",
+        "--fusion-beta",
+        "poses",
     ]);
     assert!(ok, "{err}");
     for f in [
@@ -124,6 +126,13 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
     assert_eq!(p["poses"]["fit_weight"]["without_skin"], 0.5, "{p}");
     assert!(p["fusion_scan"]["max_inward_offset_mm"].is_f64(), "{p}");
     assert_eq!(p["fusion"]["skin_consistency_mm"], 3.0, "{p}");
+    // Held, the fusion shape's beta is the per-frame fits' mean shape it was unposed with.
+    assert_eq!(p["fusion"]["beta"], "poses", "{p}");
+    let fusion = &json["fusion_shape"];
+    assert_eq!(fusion["beta_held"], true, "{fusion}");
+    let leg_skin = fusion["leg_skin_fraction"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&leg_skin), "{fusion}");
+    assert_eq!(json["beta"], json["unposing_beta"], "{json}");
     let (ok, err) = run(&["fit", &s(&scans), "-o", &s(&out), "--shape-inertia=-1"]);
     assert!(!ok && err.contains("shape inertia"), "{err}");
     let (ok, err) = run(&["fit", &s(&scans), "-o", &s(&out), "--tracking-coupling=nan"]);
@@ -140,6 +149,11 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
         "--fusion-skin-consistency=-1",
     ]);
     assert!(!ok && err.contains("fusion skin consistency"), "{err}");
+    let (ok, err) = run(&["fit", &s(&scans), "-o", &s(&out), "--fusion-beta=sometimes"]);
+    assert!(
+        !ok && err.contains("expected auto, fitted or poses"),
+        "{err}"
+    );
     let fitted = &json["frames"][0];
     assert!(
         fitted["tracking"]["energies"]["foot_flat"].is_f64(),

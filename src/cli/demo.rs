@@ -94,6 +94,7 @@ pub fn run(args: &DemoArgs) -> Result<(), String> {
         poses_fit: None,
         fusion_shape_prior: None,
         fusion_skin_consistency: None,
+        fusion_beta: bodyfuse::pipeline::FusionBeta::Auto,
         tracking_coupling: None,
         threads: args.threads,
         json: false,

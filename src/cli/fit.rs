@@ -13,8 +13,8 @@ use bodyfuse::model::{load_model, BodyModel};
 use bodyfuse::output::fit_output_files;
 use bodyfuse::output::result_json::result_json;
 use bodyfuse::pipeline::{
-    fit_sequence, parse_weight_overrides, FrameSelection, PipelineEvent, PipelineOptions,
-    PipelineProgress, PipelineStage, ScanSequence, SequenceResult,
+    fit_sequence, parse_weight_overrides, FrameSelection, FusionBeta, PipelineEvent,
+    PipelineOptions, PipelineProgress, PipelineStage, ScanSequence, SequenceResult,
 };
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -84,6 +84,12 @@ pub struct FitArgs {
     /// s^2 / (s^2 + var), var the variance of its unposed position over the frames.
     #[arg(long, value_name = "MM")]
     pub fusion_skin_consistency: Option<f64>,
+    /// Where the fusion shape's beta comes from: fitted (Eq. 7 fits it, as in the paper), poses
+    /// (it stays the per-frame fits' mean shape, whose legs bend in every frame; Eq. 7 fits the
+    /// detailed template alone) or auto (poses where the scans show skin but the legs none, as
+    /// in long trousers; else fitted).
+    #[arg(long, default_value = "auto")]
+    pub fusion_beta: FusionBeta,
     /// lambda_cpl of the tracking (Eq. 8) as a multiple of the coupling weight: how firmly each
     /// frame's detailed body holds to the fusion shape (default 1).
     #[arg(long)]
@@ -306,6 +312,7 @@ pub fn options(args: &FitArgs) -> Result<PipelineOptions, String> {
     if let Some(mm) = args.fusion_skin_consistency {
         o.fusion.skin_consistency = mm * 1e-3;
     }
+    o.fusion.beta = args.fusion_beta;
     if let Some(w) = args.tracking_coupling {
         o.tracking.coupling_scale = w;
     }

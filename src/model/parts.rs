@@ -109,6 +109,12 @@ pub fn part_of_joint(name: &str) -> Part {
     }
 }
 
+/// Whether a joint of that SMPL-style name moves a thigh or a shin (`left_hip`, `left_knee` and
+/// the right side alike): its vertices are the leg's.
+pub fn is_leg_joint(name: &str) -> bool {
+    matches!(name, "left_hip" | "right_hip" | "left_knee" | "right_knee")
+}
+
 /// Part labels from each vertex's dominant joint (used for models that carry no labels, such as
 /// SMPL files; finds no cavities). `dominant[i]` is vertex `i`'s joint with the largest weight.
 pub fn parts_from_dominant_joints(skeleton: &Skeleton, dominant: &[usize]) -> Vec<Part> {

@@ -184,6 +184,7 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
             "fit_weight": o.fusion.fit_weight.unwrap_or(o.weights.fit),
             "shape_prior": o.fusion.shape_prior,
             "skin_consistency_mm": o.fusion.skin_consistency * 1e3,
+            "beta": o.fusion.beta.name(),
         },
         "tracking": {
             "coupling_scale": o.tracking.coupling_scale, "free_pose": o.tracking.free_pose,
@@ -225,6 +226,8 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
             "iterations": r.fusion_shape.iterations,
             "points": r.fusion_shape.points,
             "shape_prior": r.fusion_shape.shape_prior,
+            "beta_held": r.fusion_shape.beta_held,
+            "leg_skin_fraction": r.fusion_shape.leg_skin_fraction,
         },
         "fusion_scan": {
             "file": "fusion_scan.ply",

@@ -11,6 +11,9 @@
 //! ([`super::FusionOptions::shape_prior`], not in the paper) chooses among the bodies that loose
 //! cloth leaves equally possible.
 //!
+//! Where the scans show skin but the legs are all cloth, beta stays the per-frame fits' mean
+//! shape and Eq. 7 fits T_Fu alone ([`super::FusionBeta`], not in the paper).
+//!
 //! Steps: beta alone from the alignments' mean shape (a clothed body, so E_outside pushes the
 //! surface in from outside where E_fit alone would barely pull a body that started too thin),
 //! then T_Est and beta on a subsample, then on every fusion point.
@@ -26,6 +29,7 @@ use crate::fit::{
     PointLabel, Problem, Workspace,
 };
 use crate::geometry::TriMesh;
+use crate::model::parts::{is_leg_joint, label_by_dominant_joint};
 use crate::model::{BodyModel, Pose, PosedBody};
 use glam::DVec3;
 
@@ -46,6 +50,11 @@ pub struct FusionShape {
     pub points: usize,
     /// The weight of the shape prior `|beta|^2` it ran with.
     pub shape_prior: f64,
+    /// Whether beta was held at its start, the per-frame fits' mean shape
+    /// ([`super::FusionBeta`]).
+    pub beta_held: bool,
+    /// The skin fraction of the fusion scan's leg surface ([`leg_skin_fraction`]).
+    pub leg_skin_fraction: f64,
 }
 
 /// The weight of Eq. 7's shape prior when the fusion scan has skin points
@@ -95,6 +104,39 @@ pub fn point_weights(fusion: &FusionScan, skin_consistency: f64) -> Vec<f64> {
         .collect()
 }
 
+/// Which model vertices are the legs' (thighs and shins: dominant joint a hip or a knee).
+pub fn leg_vertices(model: &BodyModel) -> Vec<bool> {
+    label_by_dominant_joint(
+        model.skeleton(),
+        &model.data().skin.dominant_joints(),
+        is_leg_joint,
+    )
+}
+
+/// The fraction of the fusion scan's leg surface that is skin: the area weights
+/// ([`FusionScan::point_weights`]) of its skin points on `legs` vertices over those of all its
+/// points there (0 with none there).
+pub fn leg_skin_fraction(fusion: &FusionScan, legs: &[bool]) -> f64 {
+    let (mut skin, mut all) = (0.0, 0.0);
+    for ((w, &v), &label) in fusion
+        .point_weights()
+        .zip(&fusion.point_vertex)
+        .zip(&fusion.labels)
+    {
+        if legs.get(v as usize).copied().unwrap_or(false) {
+            all += w;
+            if label == PointLabel::Skin {
+                skin += w;
+            }
+        }
+    }
+    if all > 0.0 {
+        skin / all
+    } else {
+        0.0
+    }
+}
+
 /// The step names reported to progress.
 pub const FUSION_SHAPE_ONLY: FitStage = FitStage::Custom("fusion shape-only");
 /// The free-form steps' name.
@@ -122,6 +164,8 @@ pub fn fit_fusion_shape(
         anchor: options.anchor,
         ..Objective::default()
     };
+    let leg_skin = leg_skin_fraction(fusion, &leg_vertices(model));
+    let beta_held = o.beta.holds(scan.skin_count() > 0, leg_skin);
     let mut ws = Workspace::new();
     let mut state = FitState {
         template: None,
@@ -134,24 +178,31 @@ pub fn fit_fusion_shape(
         pose: 0,
         translation: false,
     };
-    set_weights(model, &mut scan, &state, options)?;
-    let sub = scan.subsample(o.shape_points);
-    let problem = Problem {
-        model,
-        scan: &sub,
-        objective,
-        free: shape_only,
-        stage: FUSION_SHAPE_ONLY,
+    let shape_iterations = if beta_held {
+        0
+    } else {
+        set_weights(model, &mut scan, &state, options)?;
+        let sub = scan.subsample(o.shape_points);
+        let problem = Problem {
+            model,
+            scan: &sub,
+            objective,
+            free: shape_only,
+            stage: FUSION_SHAPE_ONLY,
+        };
+        minimize(&problem, &mut state, &o.shape_solver, &mut ws, relay)?
+            .iterations
+            .len()
     };
-    let shape_iterations = minimize(&problem, &mut state, &o.shape_solver, &mut ws, relay)?
-        .iterations
-        .len();
 
     let mut state = state.with_free_form(model);
     set_weights(model, &mut scan, &state, options)?;
     let steps = FreeFormSteps {
         objective,
-        free: FreeVariables::fusion(),
+        free: FreeVariables {
+            shape: !beta_held,
+            ..FreeVariables::fusion()
+        },
         stage: FUSION_FREE_FORM,
         subsample: o.subsample,
         subsample_solver: &o.subsample_solver,
@@ -173,6 +224,8 @@ pub fn fit_fusion_shape(
         iterations: shape_iterations + end.iterations,
         points: scan.len(),
         shape_prior: weights.shape_prior,
+        beta_held,
+        leg_skin_fraction: leg_skin,
     })
 }
 
@@ -227,6 +280,50 @@ mod tests {
         assert!((w[0] - 0.5).abs() < 1e-12, "{w:?}");
         assert_eq!(&w[1..], &[1.0, 1.0, 1.0]);
         assert_eq!(point_weights(&fusion, 0.0), [1.0; 4]);
+    }
+
+    #[test]
+    fn the_leg_skin_fraction_weighs_the_legs_skin_by_area() {
+        // Vertex 0 is a leg's, vertex 1 not; frame 0 sees vertex 0 as skin, frame 1 as cloth.
+        let a = [DVec3::ZERO, DVec3::X];
+        let labels = vec![
+            vec![PointLabel::Skin, PointLabel::Skin],
+            vec![PointLabel::Cloth, PointLabel::Skin],
+        ];
+        let all = vec![vec![true; 2]; 2];
+        let fusion = FusionScan::new(&[&a, &a], &[], &labels, &all).unwrap();
+        assert!((leg_skin_fraction(&fusion, &[true, false]) - 0.5).abs() < 1e-12);
+        assert_eq!(leg_skin_fraction(&fusion, &[false, true]), 1.0);
+        assert_eq!(
+            leg_skin_fraction(&fusion, &[false, false]),
+            0.0,
+            "no legs seen"
+        );
+        assert_eq!(leg_skin_fraction(&fusion, &[]), 0.0, "no labels: no legs");
+    }
+
+    #[test]
+    fn the_default_models_legs_are_its_thighs_and_shins() {
+        let model = crate::model::default_model::default_model();
+        let legs = leg_vertices(model);
+        let parts = &model.data().parts;
+        let count = legs.iter().filter(|&&l| l).count();
+        assert!(count > model.n_vertices() / 20, "{count}");
+        assert!(legs.iter().zip(parts).all(|(&l, p)| !l || !p.is_hand()));
+        // The feet's part reaches up over the ankle, where the knee's weight can still lead.
+        let on_feet = legs
+            .iter()
+            .zip(parts)
+            .filter(|(&l, p)| l && p.is_foot())
+            .count();
+        assert!(on_feet * 50 < count, "{on_feet} of {count}");
+        // Every leg vertex lies below the pelvis joint in the rest pose.
+        let pelvis = model.data().joint_template[0].y;
+        let rest = &model.data().template;
+        assert!(legs
+            .iter()
+            .zip(rest)
+            .all(|(&l, v)| !l || v.y < pelvis + 0.05));
     }
 
     #[test]

@@ -42,8 +42,8 @@ pub use fusion_scan::{FusionScan, FusionScanOptions};
 pub use fusion_shape::FusionShape;
 pub use input::{prepare_input, InputFrame, RejectedFile, ScanSequence, SequenceFile};
 pub use options::{
-    parse_weight_overrides, AlignmentOptions, FusionOptions, PipelineOptions, PoseOptions,
-    Recovery, Restart, TrackingOptions,
+    parse_weight_overrides, AlignmentOptions, FusionBeta, FusionOptions, PipelineOptions,
+    PoseOptions, Recovery, Restart, TrackingOptions,
 };
 pub use pose_guard::PoseGuard;
 pub use progress::{NoPipelineProgress, PipelineEvent, PipelineProgress, PipelineStage};

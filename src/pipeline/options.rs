@@ -286,6 +286,63 @@ pub const POSES_FIT_WEIGHT_WITH_SKIN: f64 = 0.3;
 /// The default [`FusionOptions::skin_consistency`] (metres).
 pub const SKIN_CONSISTENCY: f64 = 0.002;
 
+/// [`FusionBeta::Auto`] holds beta where less than this fraction of the fusion scan's leg
+/// surface (area-weighted) is skin: legs all in trousers (0.001 measured under the t-shirt
+/// outfit's jeans, against 0.36-0.45 in shorts and 0.21 under a skirt).
+pub const LEG_SKIN_FOR_FITTED_BETA: f64 = 0.05;
+
+/// Where the fusion shape's beta comes from ([`FusionOptions::beta`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FusionBeta {
+    /// `Poses` where the scans show skin but the legs (almost) none
+    /// ([`LEG_SKIN_FOR_FITTED_BETA`]), else `Fitted`.
+    #[default]
+    Auto,
+    /// Eq. 7 as written: beta is fitted with T_Fu.
+    Fitted,
+    /// beta stays the per-frame model-only fits' mean shape (the shape the alignments are
+    /// unposed with); Eq. 7 fits T_Fu alone, coupled to `M(beta, 0)`. Not in the paper.
+    Poses,
+}
+
+impl FusionBeta {
+    /// The name its [`FromStr`](std::str::FromStr) reads.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Auto => "auto",
+            Self::Fitted => "fitted",
+            Self::Poses => "poses",
+        }
+    }
+
+    /// Whether Eq. 7 holds beta, for a fusion scan with skin points somewhere (`has_skin`)
+    /// whose leg surface is `leg_skin` skin (a fraction, area-weighted). All cloth, `Auto`
+    /// fits it: the per-frame fits see the same cloth as Eq. 7 and no skin holds either.
+    pub fn holds(self, has_skin: bool, leg_skin: f64) -> bool {
+        match self {
+            Self::Auto => has_skin && leg_skin < LEG_SKIN_FOR_FITTED_BETA,
+            Self::Fitted => false,
+            Self::Poses => true,
+        }
+    }
+}
+
+impl std::str::FromStr for FusionBeta {
+    type Err = String;
+
+    /// Reads `auto`, `fitted` or `poses`.
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text {
+            "auto" => Ok(Self::Auto),
+            "fitted" => Ok(Self::Fitted),
+            "poses" => Ok(Self::Poses),
+            _ => Err(format!(
+                "fusion beta {text:?}: expected auto, fitted or poses"
+            )),
+        }
+    }
+}
+
 /// The per-frame model-only fits that give the poses the alignments are unposed with.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PoseOptions {
@@ -369,6 +426,14 @@ pub struct FusionOptions {
     /// under loose trousers through the shape space (shins 20 mm short, thighs 20 mm long).
     /// 2 mm by default (`docs/pipeline.md`).
     pub skin_consistency: f64,
+    /// Whether Eq. 7 fits beta or holds the per-frame fits' mean shape ([`FusionBeta`]; not in
+    /// the paper when held). In the canonical pose nothing shows where legs in trousers bend:
+    /// with skin only on the head and arms, the shape space carries their fit into the legs
+    /// (the t-shirt's knee joints 18 mm low, thigh +16 mm, shin -14 mm). The per-frame fits see
+    /// the legs bend in each frame's pose and stand on the floor, and their shape has the
+    /// proportions. Where the legs show skin, Eq. 7 sees them and improves on that shape.
+    /// `Auto` by default (`docs/pipeline.md`).
+    pub beta: FusionBeta,
 }
 
 impl Default for FusionOptions {
@@ -394,6 +459,7 @@ impl Default for FusionOptions {
             fit_weight: Some(1.0),
             shape_prior: None,
             skin_consistency: SKIN_CONSISTENCY,
+            beta: FusionBeta::Auto,
         }
     }
 }
@@ -485,6 +551,23 @@ pub fn parse_weight_overrides(spec: &str, weights: &mut Weights) -> Result<(), S
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fusion_beta_is_held_where_skin_shows_but_not_on_the_legs() {
+        let auto = FusionBeta::Auto;
+        assert!(auto.holds(true, 0.0));
+        assert!(auto.holds(true, LEG_SKIN_FOR_FITTED_BETA * 0.99));
+        assert!(!auto.holds(true, LEG_SKIN_FOR_FITTED_BETA));
+        assert!(!auto.holds(false, 0.0), "all cloth: fitted");
+        assert!(FusionBeta::Poses.holds(false, 1.0));
+        assert!(!FusionBeta::Fitted.holds(true, 0.0));
+        assert_eq!(FusionOptions::default().beta, FusionBeta::Auto);
+        for b in [FusionBeta::Auto, FusionBeta::Fitted, FusionBeta::Poses] {
+            assert_eq!(b.name().parse::<FusionBeta>(), Ok(b));
+        }
+        let err = "free".parse::<FusionBeta>().unwrap_err();
+        assert!(err.contains("\"free\"") && err.contains("expected auto, fitted or poses"));
+    }
 
     #[test]
     fn weight_overrides() {
