@@ -85,7 +85,7 @@ pub struct FitArgs {
     #[arg(long, value_name = "MM")]
     pub fusion_skin_consistency: Option<f64>,
     /// Where the fusion shape's beta comes from: fitted (Eq. 7 fits it, as in the paper), poses
-    /// (it stays the per-frame fits' mean shape, whose legs bend in every frame; Eq. 7 fits the
+    /// (it stays the per-frame fits' typical shape, whose legs bend in every frame; Eq. 7 fits the
     /// detailed template alone) or auto (poses where the scans show skin but the legs none, as
     /// in long trousers; else fitted).
     #[arg(long, default_value = "auto")]

@@ -11,7 +11,7 @@
 //! ([`super::FusionOptions::shape_prior`], not in the paper) chooses among the bodies that loose
 //! cloth leaves equally possible.
 //!
-//! Where the scans show skin but the legs are all cloth, beta stays the per-frame fits' mean
+//! Where the scans show skin but the legs are all cloth, beta stays the per-frame fits' typical
 //! shape and Eq. 7 fits T_Fu alone ([`super::FusionBeta`], not in the paper).
 //!
 //! Steps: beta alone from the alignments' mean shape (a clothed body, so E_outside pushes the
@@ -50,8 +50,7 @@ pub struct FusionShape {
     pub points: usize,
     /// The weight of the shape prior `|beta|^2` it ran with.
     pub shape_prior: f64,
-    /// Whether beta was held at its start, the per-frame fits' mean shape
-    /// ([`super::FusionBeta`]).
+    /// Whether beta was held at the per-frame fits' typical shape ([`super::FusionBeta`]).
     pub beta_held: bool,
     /// The skin fraction of the fusion scan's leg surface ([`leg_skin_fraction`]).
     pub leg_skin_fraction: f64,
@@ -142,11 +141,14 @@ pub const FUSION_SHAPE_ONLY: FitStage = FitStage::Custom("fusion shape-only");
 /// The free-form steps' name.
 pub const FUSION_FREE_FORM: FitStage = FitStage::Custom("fusion free-form");
 
-/// Solves Eq. 7 on `fusion`, starting from `start_beta` (the alignments' mean shape).
+/// Solves Eq. 7 on `fusion`, starting from `start_beta` (the alignments' mean shape), or with
+/// beta held at `poses_shape` (the per-frame fits' typical shape) where
+/// [`super::FusionOptions::beta`] says so.
 pub fn fit_fusion_shape(
     model: &BodyModel,
     fusion: &FusionScan,
     start_beta: &[f64],
+    poses_shape: &[f64],
     options: &PipelineOptions,
     relay: &mut FitRelay,
 ) -> Result<FusionShape, FitError> {
@@ -169,7 +171,7 @@ pub fn fit_fusion_shape(
     let mut ws = Workspace::new();
     let mut state = FitState {
         template: None,
-        beta: start_beta.to_vec(),
+        beta: if beta_held { poses_shape } else { start_beta }.to_vec(),
         pose: Pose::zero(model.n_joints()),
     };
     let shape_only = FreeVariables {

@@ -300,8 +300,9 @@ pub enum FusionBeta {
     Auto,
     /// Eq. 7 as written: beta is fitted with T_Fu.
     Fitted,
-    /// beta stays the per-frame model-only fits' mean shape (the shape the alignments are
-    /// unposed with); Eq. 7 fits T_Fu alone, coupled to `M(beta, 0)`. Not in the paper.
+    /// beta stays the per-frame model-only fits' typical shape (their mean without the frames
+    /// far from the others, [`super::poses::typical_beta`]; the refinement round unposes the
+    /// alignments with it); Eq. 7 fits T_Fu alone, coupled to `M(beta, 0)`. Not in the paper.
     Poses,
 }
 
@@ -426,12 +427,13 @@ pub struct FusionOptions {
     /// under loose trousers through the shape space (shins 20 mm short, thighs 20 mm long).
     /// 2 mm by default (`docs/pipeline.md`).
     pub skin_consistency: f64,
-    /// Whether Eq. 7 fits beta or holds the per-frame fits' mean shape ([`FusionBeta`]; not in
+    /// Whether Eq. 7 fits beta or holds the per-frame fits' typical shape ([`FusionBeta`]; not in
     /// the paper when held). In the canonical pose nothing shows where legs in trousers bend:
     /// with skin only on the head and arms, the shape space carries their fit into the legs
     /// (the t-shirt's knee joints 18 mm low, thigh +16 mm, shin -14 mm). The per-frame fits see
     /// the legs bend in each frame's pose and stand on the floor, and their shape has the
-    /// proportions. Where the legs show skin, Eq. 7 sees them and improves on that shape.
+    /// proportions (a deep squat's compressed bodies aside, which the typical shape leaves
+    /// out). Where the legs show skin, Eq. 7 sees them and improves on that shape.
     /// `Auto` by default (`docs/pipeline.md`).
     pub beta: FusionBeta,
 }

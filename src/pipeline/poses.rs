@@ -50,6 +50,44 @@ pub fn body_pose(
     Ok(state)
 }
 
+/// A frame's shape is an outlier when its beta lies farther than this many times the frames'
+/// median distance from their component-wise median shape ([`typical_beta`]).
+pub const SHAPE_OUTLIER_FACTOR: f64 = 3.0;
+
+/// The frames' typical shape: the mean beta of the frames within [`SHAPE_OUTLIER_FACTOR`] times
+/// the median distance (in beta, standard deviations) of the component-wise median shape. It
+/// leaves out the few frames whose fit the pose distorts (a deep squat's compressed bodies,
+/// 20-24 sd from the others' median against 1.5-4 for the rest); zeros for no frame.
+pub fn typical_beta(model: &BodyModel, states: &[&FitState]) -> Vec<f64> {
+    let median = |mut values: Vec<f64>| -> f64 {
+        values.sort_by(f64::total_cmp);
+        let n = values.len();
+        match n {
+            0 => 0.0,
+            _ if n % 2 == 1 => values[n / 2],
+            _ => 0.5 * (values[n / 2 - 1] + values[n / 2]),
+        }
+    };
+    let centre: Vec<f64> = (0..model.n_shape())
+        .map(|k| median(states.iter().map(|s| s.beta[k]).collect()))
+        .collect();
+    let distance = |s: &FitState| -> f64 {
+        s.beta
+            .iter()
+            .zip(&centre)
+            .map(|(b, c)| (b - c) * (b - c))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let limit = SHAPE_OUTLIER_FACTOR * median(states.iter().map(|s| distance(s)).collect());
+    let kept: Vec<&FitState> = states
+        .iter()
+        .copied()
+        .filter(|s| distance(s) <= limit)
+        .collect();
+    mean_beta(model, &kept)
+}
+
 /// The shape shared by all frames for unposing: the mean of the frames' betas.
 pub fn mean_beta(model: &BodyModel, states: &[&FitState]) -> Vec<f64> {
     let mut beta = vec![0.0; model.n_shape()];
@@ -59,4 +97,47 @@ pub fn mean_beta(model: &BodyModel, states: &[&FitState]) -> Vec<f64> {
         }
     }
     beta
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::default_model::default_model;
+    use crate::model::Pose;
+
+    fn state(model: &BodyModel, first: f64, second: f64) -> FitState {
+        let mut beta = vec![0.0; model.n_shape()];
+        beta[0] = first;
+        beta[1] = second;
+        FitState {
+            template: None,
+            beta,
+            pose: Pose::zero(model.n_joints()),
+        }
+    }
+
+    #[test]
+    fn the_typical_shape_leaves_out_the_frames_far_from_the_others() {
+        let model = default_model();
+        let close: Vec<FitState> = [0.9, 1.0, 1.1, 1.2, 0.8]
+            .iter()
+            .map(|&b| state(model, b, 0.0))
+            .collect();
+        let with_squat: Vec<&FitState> = close.iter().collect();
+        // Without an outlier it is the mean.
+        let typical = typical_beta(model, &with_squat);
+        assert!((typical[0] - 1.0).abs() < 1e-12, "{typical:?}");
+        assert_eq!(typical, mean_beta(model, &with_squat));
+        // A compressed body far from the others is left out; the mean would follow it.
+        let squat = state(model, -6.0, 4.0);
+        let mut all = with_squat.clone();
+        all.push(&squat);
+        let typical = typical_beta(model, &all);
+        assert!(
+            (typical[0] - 1.0).abs() < 1e-12 && typical[1] == 0.0,
+            "{typical:?}"
+        );
+        assert!(mean_beta(model, &all)[0] < 0.0);
+        assert_eq!(typical_beta(model, &[]), vec![0.0; model.n_shape()]);
+    }
 }

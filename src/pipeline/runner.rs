@@ -12,7 +12,7 @@ use super::input::{prepare_input, ScanSequence};
 use super::labelled_frame::LabelledFrame;
 use super::options::PipelineOptions;
 use super::parallel::{for_each_frame, worker_threads};
-use super::poses::{body_pose, mean_beta};
+use super::poses::{body_pose, mean_beta, typical_beta};
 use super::progress::{FitRelay, PipelineEvent, PipelineProgress, PipelineStage};
 use super::result::{FrameResult, FrameStatus, SequenceResult, StageTimings};
 use super::segmentation::{default_segmenter, AllCloth, SegmentFrame, Segmenter};
@@ -224,7 +224,7 @@ pub fn fit_sequence_with(
         .collect();
 
     // Model-only poses (section 4.1's objective with the labels), independent frames.
-    let (poses, mut unposing_poses, unposing_beta) = rec.stage(
+    let (poses, mut unposing_poses, unposing_beta, poses_shape) = rec.stage(
         PipelineStage::Poses,
         aligned.len(),
         &mut timings.poses,
@@ -251,9 +251,10 @@ pub fn fit_sequence_with(
                 .map(|(p, &k)| p.as_ref().unwrap_or(&aligned_state(k).state))
                 .collect();
             let unposing_beta = mean_beta(model, &unposing_states);
+            let poses_shape = typical_beta(model, &unposing_states);
             let unposing_poses: Vec<Pose> =
                 unposing_states.iter().map(|s| s.pose.clone()).collect();
-            Ok((poses, unposing_poses, unposing_beta))
+            Ok((poses, unposing_poses, unposing_beta, poses_shape))
         },
     )?;
 
@@ -286,7 +287,14 @@ pub fn fit_sequence_with(
     // Fusion shape (Eq. 7).
     let stage = PipelineStage::FusionShape;
     let (fusion_shape, unposing_beta) = rec.stage(stage, 1, &mut timings.fusion_shape, |rec| {
-        let mut fusion_shape = solve_fusion(model, &fusion_scan, &unposing_beta, options, rec)?;
+        let mut fusion_shape = solve_fusion(
+            model,
+            &fusion_scan,
+            &unposing_beta,
+            &poses_shape,
+            options,
+            rec,
+        )?;
         let mut unposing_beta = unposing_beta;
         for _ in 0..options.fusion.refine_rounds {
             let refined: Vec<Option<Pose>> = for_each_frame(aligned.len(), rec, |j, sink| {
@@ -317,7 +325,14 @@ pub fn fit_sequence_with(
             }
             unposing_beta = fusion_shape.beta.clone();
             fusion_scan = sources.unposed(model, &unposing_poses, &unposing_beta, options)?;
-            fusion_shape = solve_fusion(model, &fusion_scan, &unposing_beta, options, rec)?;
+            fusion_shape = solve_fusion(
+                model,
+                &fusion_scan,
+                &unposing_beta,
+                &poses_shape,
+                options,
+                rec,
+            )?;
         }
         Ok((fusion_shape, unposing_beta))
     })?;
@@ -468,12 +483,13 @@ fn solve_fusion(
     model: &BodyModel,
     scan: &FusionScan,
     beta: &[f64],
+    poses_shape: &[f64],
     options: &PipelineOptions,
     rec: &mut Recorder,
 ) -> Result<FusionShape, PipelineError> {
     let mut sink = |e: PipelineEvent| rec.event(&e);
     let mut relay = FitRelay::new(PipelineStage::FusionShape, None, &mut sink);
-    let r = fit_fusion_shape(model, scan, beta, options, &mut relay);
+    let r = fit_fusion_shape(model, scan, beta, poses_shape, options, &mut relay);
     if relay.cancelled {
         return Err(PipelineError::Cancelled);
     }
