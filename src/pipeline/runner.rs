@@ -287,14 +287,10 @@ pub fn fit_sequence_with(
     // Fusion shape (Eq. 7).
     let stage = PipelineStage::FusionShape;
     let (fusion_shape, unposing_beta) = rec.stage(stage, 1, &mut timings.fusion_shape, |rec| {
-        let mut fusion_shape = solve_fusion(
-            model,
-            &fusion_scan,
-            &unposing_beta,
-            &poses_shape,
-            options,
-            rec,
-        )?;
+        let solve = |scan: &FusionScan, beta: &[f64], rec: &mut Recorder| {
+            solve_fusion(model, scan, beta, &poses_shape, options, rec)
+        };
+        let mut fusion_shape = solve(&fusion_scan, &unposing_beta, rec)?;
         let mut unposing_beta = unposing_beta;
         for _ in 0..options.fusion.refine_rounds {
             let refined: Vec<Option<Pose>> = for_each_frame(aligned.len(), rec, |j, sink| {
@@ -325,14 +321,7 @@ pub fn fit_sequence_with(
             }
             unposing_beta = fusion_shape.beta.clone();
             fusion_scan = sources.unposed(model, &unposing_poses, &unposing_beta, options)?;
-            fusion_shape = solve_fusion(
-                model,
-                &fusion_scan,
-                &unposing_beta,
-                &poses_shape,
-                options,
-                rec,
-            )?;
+            fusion_shape = solve(&fusion_scan, &unposing_beta, rec)?;
         }
         Ok((fusion_shape, unposing_beta))
     })?;
