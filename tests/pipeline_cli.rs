@@ -126,7 +126,7 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
     assert_eq!(p["poses"]["fit_weight"]["without_skin"], 0.5, "{p}");
     assert!(p["fusion_scan"]["max_inward_offset_mm"].is_f64(), "{p}");
     assert_eq!(p["fusion"]["skin_consistency_mm"], 3.0, "{p}");
-    // Held, the fusion shape's beta is the per-frame fits' mean shape it was unposed with.
+    // Held, the fusion shape's beta is the per-frame fits' typical shape it was unposed with.
     assert_eq!(p["fusion"]["beta"], "poses", "{p}");
     let fusion = &json["fusion_shape"];
     assert_eq!(fusion["beta_held"], true, "{fusion}");

@@ -265,18 +265,24 @@ mod tests {
         assert_eq!(skin_consistency_weight(-1e-9, s), 1.0);
     }
 
-    #[test]
-    fn only_skin_that_moves_over_the_frames_loses_weight() {
-        // Vertex 0 moves 4 mm between the two frames (variance (2 mm)^2), vertex 1 stays put;
-        // frame 0 labels vertex 0 skin, frame 1 cloth; vertex 1 is skin in both.
+    /// Two vertices over two frames: vertex 0 at the origin in frame 0 and at `moved` in frame
+    /// 1, vertex 1 at +X in both; frame 0 labels vertex 0 skin, frame 1 cloth; vertex 1 is skin
+    /// in both.
+    fn two_frame_fusion(moved: DVec3) -> FusionScan {
         let a = [DVec3::ZERO, DVec3::X];
-        let b = [DVec3::new(0.0, 0.004, 0.0), DVec3::X];
+        let b = [moved, DVec3::X];
         let labels = vec![
             vec![PointLabel::Skin, PointLabel::Skin],
             vec![PointLabel::Cloth, PointLabel::Skin],
         ];
         let all = vec![vec![true; 2]; 2];
-        let fusion = FusionScan::new(&[&a, &b], &[], &labels, &all).unwrap();
+        FusionScan::new(&[&a, &b], &[], &labels, &all).unwrap()
+    }
+
+    #[test]
+    fn only_skin_that_moves_over_the_frames_loses_weight() {
+        // Vertex 0 moves 4 mm between the two frames (variance (2 mm)^2), vertex 1 stays put.
+        let fusion = two_frame_fusion(DVec3::new(0.0, 0.004, 0.0));
         // Points in frame order: (frame 0: v0 skin, v1 skin), (frame 1: v0 cloth, v1 skin).
         let w = point_weights(&fusion, 0.002);
         assert!((w[0] - 0.5).abs() < 1e-12, "{w:?}");
@@ -286,14 +292,8 @@ mod tests {
 
     #[test]
     fn the_leg_skin_fraction_weighs_the_legs_skin_by_area() {
-        // Vertex 0 is a leg's, vertex 1 not; frame 0 sees vertex 0 as skin, frame 1 as cloth.
-        let a = [DVec3::ZERO, DVec3::X];
-        let labels = vec![
-            vec![PointLabel::Skin, PointLabel::Skin],
-            vec![PointLabel::Cloth, PointLabel::Skin],
-        ];
-        let all = vec![vec![true; 2]; 2];
-        let fusion = FusionScan::new(&[&a, &a], &[], &labels, &all).unwrap();
+        // With `[true, false]` vertex 0 is a leg's: skin in frame 0, cloth in frame 1.
+        let fusion = two_frame_fusion(DVec3::ZERO);
         assert!((leg_skin_fraction(&fusion, &[true, false]) - 0.5).abs() < 1e-12);
         assert_eq!(leg_skin_fraction(&fusion, &[false, true]), 1.0);
         assert_eq!(

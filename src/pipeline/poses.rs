@@ -9,6 +9,7 @@
 use super::labelled_frame::LabelledFrame;
 use super::options::PipelineOptions;
 use super::progress::FitRelay;
+use crate::fit::scan::quantile;
 use crate::fit::{
     minimize, FitError, FitStage, FitState, FreeVariables, Objective, Problem, Workspace,
 };
@@ -59,14 +60,15 @@ pub const SHAPE_OUTLIER_FACTOR: f64 = 3.0;
 /// leaves out the few frames whose fit the pose distorts (a deep squat's compressed bodies,
 /// 20-24 sd from the others' median against 1.5-4 for the rest); zeros for no frame.
 pub fn typical_beta(model: &BodyModel, states: &[&FitState]) -> Vec<f64> {
-    let median = |mut values: Vec<f64>| -> f64 {
-        values.sort_by(f64::total_cmp);
-        let n = values.len();
-        match n {
-            0 => 0.0,
-            _ if n % 2 == 1 => values[n / 2],
-            _ => 0.5 * (values[n / 2 - 1] + values[n / 2]),
-        }
+    if states.is_empty() {
+        return vec![0.0; model.n_shape()];
+    }
+    // The mean of the middle two for an even count (nearest rank alone would keep a partly
+    // compressed squat frame, 8.4 sd off, that the mean of the middles leaves out).
+    let median = |mut values: Vec<f64>| {
+        let last = (values.len() - 1).max(1) as f64;
+        let (low, high) = ((values.len() - 1) / 2, values.len() / 2);
+        0.5 * (quantile(&mut values, low as f64 / last) + quantile(&mut values, high as f64 / last))
     };
     let centre: Vec<f64> = (0..model.n_shape())
         .map(|k| median(states.iter().map(|s| s.beta[k]).collect()))
