@@ -9,6 +9,7 @@ use bodyfuse::fit::{footwear, Footwear, SingleFrameOptions};
 use bodyfuse::io::convention::{Bounds, Choice, Units, UpAxis};
 use bodyfuse::io::ply::{read_ply, write_ply_to_vec, Format};
 use bodyfuse::model::default_model::default_model;
+use bodyfuse::pipeline::options::LEG_SKIN_FOR_FITTED_BETA;
 use bodyfuse::pipeline::{
     fit_sequence, fusion_shape, prepare_input, AlignmentStart, FrameSelection, FrameStatus,
     NoPipelineProgress, PipelineOptions, Recovery, ScanSequence, SequenceResult,
@@ -48,6 +49,13 @@ fn colour_segmentation_gives_accurate_detailed_bodies() {
         r.fusion_shape.shape_prior,
         fusion_shape::SHAPE_PRIOR_WITH_SKIN
     );
+    // Skin shows on the head and arms but not under the trousers: Eq. 7 holds beta.
+    let leg_skin = r.fusion_shape.leg_skin_fraction;
+    assert!(
+        leg_skin < LEG_SKIN_FOR_FITTED_BETA,
+        "leg skin {leg_skin:.3}"
+    );
+    assert!(r.fusion_shape.beta_held);
     assert!(r.frames.iter().all(|f| f.status == FrameStatus::Fitted));
     // The t-shirt outfit's shoes are found on the first frame and kept for the sequence.
     assert_eq!(r.options.footwear, Footwear::Shoes);
@@ -95,6 +103,9 @@ fn all_cloth_is_accurate_too() {
     assert_eq!(r.segmentation_mode, "all-cloth (requested)");
     assert_eq!(r.fusion_shape.shape_prior, 0.0);
     assert_eq!(r.skin_fraction, 0.0);
+    // No skin anywhere: Eq. 7 fits beta, as in the paper.
+    assert!(!r.fusion_shape.beta_held);
+    assert_eq!(r.fusion_shape.leg_skin_fraction, 0.0);
     let s = score(model, &r, truth());
     let fusion = fusion_posed_mm(model, &r, truth());
     eprintln!(
@@ -137,6 +148,13 @@ fn a_large_pose_change_between_sparse_frames_is_recovered() {
         let mut options = PipelineOptions::default();
         options.alignment.recovery = recovery;
         let r = fit_sequence(model, truth.sequence(), &options, &mut NoPipelineProgress).unwrap();
+        // The soccer kit's legs show skin: Eq. 7 fits beta.
+        let leg_skin = r.fusion_shape.leg_skin_fraction;
+        assert!(
+            leg_skin > LEG_SKIN_FOR_FITTED_BETA,
+            "leg skin {leg_skin:.3}"
+        );
+        assert!(!r.fusion_shape.beta_held);
         let squat = &r.frames[1];
         let error = error_mm(model, squat.body().expect("fitted"), &truth.frames[1].body);
         let start = squat.alignment.as_ref().expect("aligned").start;
