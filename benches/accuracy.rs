@@ -8,7 +8,7 @@
 //! plus seconds per stage and peak memory.
 //!
 //! `cargo bench --bench accuracy -- [--quick] [--outfits a,b] [--motions a,b] [--frames N]
-//! [--points P] [--threads N] [--seed S] [--no-single] [--no-all-cloth] [--keep-floor]
+//! [--points P] [--threads N] [--seed S] [--no-single] [--no-colour] [--no-all-cloth] [--keep-floor]
 //! [--footwear auto|shoes|barefoot] [--restart never|poor|always] [--no-recovery] [--pose-guard off|all-cloth|always] [--pose-guard-weight W]
 //! [--pose-guard-slack METRES] [--alignment-rounds N]
 //! [--restart-facings N] [--model-only-points N] [--model-only-iterations N]
@@ -16,7 +16,8 @@
 //! [--fusion-skin-consistency MM] [--fusion-beta auto|fitted|poses] [--tracking-coupling W]
 //! [--json PATH]`
 //! Defaults: every outfit and motion, 30 frames of 150,000 points, one thread. `--quick`:
-//! soccer and shortlong, hips, 8 frames of 30,000 points. `--keep-floor`: fit the scans' floor
+//! soccer and shortlong, hips, 8 frames of 30,000 points. `--no-colour` / `--no-all-cloth`: skip
+//! the run with colour / all cloth (the seconds columns then come from the other). `--keep-floor`: fit the scans' floor
 //! points (as cloth) instead of dropping them. `--restart`: when a frame's alignment also starts
 //! from the automatic initialisation (`AlignmentOptions::restart`; default `always`; `poor`:
 //! only when the start from the previous pose leaves under 95 % within 30 mm or a median over
@@ -50,7 +51,9 @@ struct Args {
     threads: usize,
     seed: u64,
     single: bool,
-    /// Run the all-cloth pipeline too (`--no-all-cloth`: with colour only).
+    /// Run the pipeline with colour, the segmentation's labels (`--no-colour`: all cloth only).
+    colour: bool,
+    /// Run the all-cloth pipeline (`--no-all-cloth`: with colour only).
     all_cloth: bool,
     keep_floor: bool,
     footwear: Footwear,
@@ -83,6 +86,7 @@ fn parse_args() -> Args {
         threads: 1,
         seed: 0,
         single: true,
+        colour: true,
         all_cloth: true,
         keep_floor: false,
         footwear: Footwear::Auto,
@@ -124,6 +128,7 @@ fn parse_args() -> Args {
             "--seed" => a.seed = value().parse().expect("--seed S"),
             "--no-single" => a.single = false,
             "--no-all-cloth" => a.all_cloth = false,
+            "--no-colour" => a.colour = false,
             "--keep-floor" => a.keep_floor = true,
             "--footwear" => a.footwear = value().parse().unwrap_or_else(|e| panic!("{e}")),
             "--restart" => a.restart = Some(value()),
@@ -204,6 +209,40 @@ fn peak_memory_mb() -> Option<f64> {
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb / 1024.0)
+}
+
+/// One run of the pipeline on `truth` (with colour, or all cloth), logged to stderr: the frames
+/// it fitted and its entry in the JSON report.
+fn run_row(
+    model: &BodyModel,
+    truth: &Synthetic,
+    all_cloth: bool,
+    args: &Args,
+) -> (usize, serde_json::Value) {
+    let (result, scores, canonical) = run_pipeline(model, truth, all_cloth, args);
+    let mode = if all_cloth {
+        "all cloth".to_string()
+    } else {
+        format!("colour ({})", result.segmentation_mode)
+    };
+    eprintln!(
+        "  {mode}: fusion {:.2} mm (canonical {:.2}), detailed {:.2} mm ({:.0} s)",
+        scores.fusion_mm, canonical, scores.detailed_mm, result.timings.total
+    );
+    let fitted = result.fitted().count();
+    let mut row = json!({"fusion_mm": scores.fusion_mm, "fusion_canonical_mm": canonical,
+        "detailed_mm": scores.detailed_mm,
+        "fusion_beta_held": result.fusion_shape.beta_held,
+        "per_frame_mm": scores.frames.iter().map(|f| f.1).collect::<Vec<_>>(),
+        "timings": timings_json(&result.timings, fitted),
+        "alignment_starts": alignment_starts(&result),
+        "warnings": result.warnings});
+    if !all_cloth {
+        row["segmentation"] = json!(result.segmentation_mode);
+        row["skin_fraction"] = json!(result.skin_fraction);
+        row["leg_skin_fraction"] = json!(result.fusion_shape.leg_skin_fraction);
+    }
+    (fitted, row)
 }
 
 fn run_pipeline(
@@ -315,29 +354,8 @@ fn main() {
             let truth = synthetic(model, outfit, motion, args.frames, args.points, args.seed);
             let synth_s = t.elapsed().as_secs_f64();
             eprintln!("{outfit}/{motion}: synthesised in {synth_s:.1} s");
-            let (gt_result, gt, gt_canonical) = run_pipeline(model, &truth, false, &args);
-            eprintln!(
-                "  colour ({}): fusion {:.2} mm (canonical {:.2}), detailed {:.2} mm ({:.0} s)",
-                gt_result.segmentation_mode,
-                gt.fusion_mm,
-                gt_canonical,
-                gt.detailed_mm,
-                gt_result.timings.total
-            );
-            let all_cloth = args.all_cloth.then(|| {
-                let (result, cloth, canonical) = run_pipeline(model, &truth, true, &args);
-                eprintln!(
-                    "  all cloth: fusion {:.2} mm (canonical {:.2}), detailed {:.2} mm ({:.0} s)",
-                    cloth.fusion_mm, canonical, cloth.detailed_mm, result.timings.total
-                );
-                json!({"fusion_mm": cloth.fusion_mm, "fusion_canonical_mm": canonical,
-                    "detailed_mm": cloth.detailed_mm,
-                    "fusion_beta_held": result.fusion_shape.beta_held,
-                    "per_frame_mm": cloth.frames.iter().map(|f| f.1).collect::<Vec<_>>(),
-                    "timings": timings_json(&result.timings, result.fitted().count()),
-                    "alignment_starts": alignment_starts(&result),
-                    "warnings": result.warnings})
-            });
+            let colour = args.colour.then(|| run_row(model, &truth, false, &args));
+            let all_cloth = args.all_cloth.then(|| run_row(model, &truth, true, &args));
             let (single, model_only) = if args.single {
                 let t = Instant::now();
                 let s = single_frames(model, &truth, &args);
@@ -352,23 +370,15 @@ fn main() {
             } else {
                 (f64::NAN, f64::NAN)
             };
-            let fitted = gt_result.fitted().count();
+            // Frames fitted by the colour run, or by the all-cloth run without one.
+            let fitted = colour.as_ref().or(all_cloth.as_ref()).map_or(0, |r| r.0);
             rows.push(json!({
                 "outfit": outfit, "motion": motion, "frames": args.frames, "points": args.points,
                 "fitted_frames": fitted,
                 "skipped_frames": args.frames - fitted,
                 "single_frame_mm": single, "model_only_mm": model_only,
-                "colour": {"fusion_mm": gt.fusion_mm, "fusion_canonical_mm": gt_canonical,
-                    "detailed_mm": gt.detailed_mm,
-                    "segmentation": gt_result.segmentation_mode,
-                    "skin_fraction": gt_result.skin_fraction,
-                    "leg_skin_fraction": gt_result.fusion_shape.leg_skin_fraction,
-                    "fusion_beta_held": gt_result.fusion_shape.beta_held,
-                    "per_frame_mm": gt.frames.iter().map(|f| f.1).collect::<Vec<_>>(),
-                    "timings": timings_json(&gt_result.timings, fitted),
-                    "alignment_starts": alignment_starts(&gt_result),
-                    "warnings": gt_result.warnings},
-                "all_cloth": all_cloth,
+                "colour": colour.map(|r| r.1),
+                "all_cloth": all_cloth.map(|r| r.1),
                 "synth_s": synth_s,
             }));
         }
@@ -378,7 +388,7 @@ fn main() {
     let report = json!({
         "benchmark": "bodyfuse accuracy (synthetic sequences, paper section 6.2 metric)",
         "frames": args.frames, "points": args.points, "threads": args.threads, "seed": args.seed,
-        "keep_floor": args.keep_floor, "all_cloth": args.all_cloth, "footwear": args.footwear.name(), "restart": args.restart, "recovery": args.recovery,
+        "keep_floor": args.keep_floor, "colour": args.colour, "all_cloth": args.all_cloth, "footwear": args.footwear.name(), "restart": args.restart, "recovery": args.recovery,
         "pose_guard": args.pose_guard,
         "pose_guard_weight": args.pose_guard_weight, "pose_guard_slack": args.pose_guard_slack,
         "alignment_rounds": args.alignment_rounds, "restart_facings": args.restart_facings,
@@ -431,13 +441,17 @@ fn render_table(rows: &[serde_json::Value]) -> String {
     let _ = writeln!(
         s,
         "{:<28} {:>8} {:>8} | {:>17} | {:>17} | {:>29}",
-        "outfit / motion", "frame", "only", "colour", "all cloth", "seconds (colour run)"
+        "outfit / motion", "frame", "only", "colour", "all cloth", "seconds (colour or all cloth)"
     );
     let mut sums = std::collections::BTreeMap::<String, Vec<[f64; 6]>>::new();
     for r in rows {
         let g = &r["colour"];
         let c = &r["all_cloth"];
-        let t = &g["timings"];
+        let t = if g.is_null() {
+            &c["timings"]
+        } else {
+            &g["timings"]
+        };
         let v = [
             f(&r["single_frame_mm"]),
             f(&r["model_only_mm"]),
