@@ -124,6 +124,12 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
     assert_eq!(json["fusion_shape"]["shape_prior"], 0.0002, "{json}");
     assert_eq!(p["poses"]["fit_weight"]["with_skin"], 0.5, "{p}");
     assert_eq!(p["poses"]["fit_weight"]["without_skin"], 0.5, "{p}");
+    // Eq. 7's lambda_fit by default: 1 with skin points, the per-frame weight all cloth.
+    assert_eq!(p["fusion"]["fit_weight"]["with_skin"], 1.0, "{p}");
+    assert_eq!(
+        p["fusion"]["fit_weight"]["without_skin"], p["weights"]["fit"],
+        "{p}"
+    );
     assert!(p["fusion_scan"]["max_inward_offset_mm"].is_f64(), "{p}");
     assert_eq!(p["fusion"]["skin_consistency_mm"], 3.0, "{p}");
     // Held, the fusion shape's beta is the per-frame fits' typical shape it was unposed with.

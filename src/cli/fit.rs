@@ -65,8 +65,8 @@ pub struct FitArgs {
     /// frame after frame to fill the garment: 0.1.
     #[arg(long)]
     pub shape_inertia: Option<f64>,
-    /// lambda_fit of the fusion shape (Eq. 7; default 1, whatever `--weights` sets for the
-    /// per-frame stages).
+    /// lambda_fit of the fusion shape (Eq. 7; default 1 where the fusion scan has skin points,
+    /// whatever `--weights` sets for the per-frame stages; all cloth, the same as those).
     #[arg(long)]
     pub fusion_fit: Option<f64>,
     /// lambda_fit of the per-frame model-only fits whose poses unpose the alignments and whose

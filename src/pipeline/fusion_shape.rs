@@ -5,7 +5,8 @@
 //!
 //! Every fusion point weighs as much as the surface its vertex stands for
 //! ([`FusionScan::vertex_weight`]), so the sums approximate integrals over the body as a scan's
-//! do, and lambda_fit is [`super::FusionOptions::fit_weight`] (1 by default). Skin points whose
+//! do, and lambda_fit is [`super::FusionOptions::fit_weight_for`] (1 with skin points, the
+//! per-frame stages' 3 all cloth). Skin points whose
 //! unposed positions disagree over the frames weigh less ([`skin_consistency_weight`], not in
 //! the paper). Where skin points hold part of the body, a weak shape prior `|beta|^2`
 //! ([`super::FusionOptions::shape_prior`], not in the paper) chooses among the bodies that loose
@@ -156,7 +157,7 @@ pub fn fit_fusion_shape(
     let mut scan = FitScan::new(&fusion.points, Some(&fusion.labels))?
         .with_point_weights(&point_weights(fusion, o.skin_consistency))?;
     let mut weights = options.weights;
-    weights.fit = o.fit_weight.unwrap_or(weights.fit);
+    weights.fit = o.fit_weight_for(scan.skin_count() > 0, weights.fit);
     weights.shape_prior = o
         .shape_prior
         .unwrap_or_else(|| default_shape_prior(scan.skin_count() > 0, start_beta));

@@ -283,6 +283,22 @@ impl Default for AlignmentOptions {
 /// ([`PoseOptions::fit_weight_for`]).
 pub const POSES_FIT_WEIGHT_WITH_SKIN: f64 = 0.3;
 
+/// lambda_fit of Eq. 7 on a fusion scan with skin points, by default
+/// ([`FusionOptions::fit_weight_for`]).
+pub const FUSION_FIT_WEIGHT_WITH_SKIN: f64 = 1.0;
+
+/// A stage's lambda_fit: `explicit` where set, else `with_skin` on data with skin points and
+/// `weights_fit` (the per-frame stages' lambda_fit) on data without. Without skin points E_fit
+/// is the only term that draws the body to the scan, so it keeps its full weight there.
+fn fit_weight_by_skin(
+    explicit: Option<f64>,
+    has_skin: bool,
+    with_skin: f64,
+    weights_fit: f64,
+) -> f64 {
+    explicit.unwrap_or(if has_skin { with_skin } else { weights_fit })
+}
+
 /// The default [`FusionOptions::skin_consistency`] (metres).
 pub const SKIN_CONSISTENCY: f64 = 0.002;
 
@@ -364,11 +380,12 @@ impl PoseOptions {
     /// holding the body, a light pull is enough. Without skin points E_fit is the only term
     /// that draws the body to the scan, and the light pull lost there (`docs/pipeline.md`).
     pub fn fit_weight_for(&self, has_skin: bool, weights_fit: f64) -> f64 {
-        self.fit_weight.unwrap_or(if has_skin {
-            POSES_FIT_WEIGHT_WITH_SKIN
-        } else {
-            weights_fit
-        })
+        fit_weight_by_skin(
+            self.fit_weight,
+            has_skin,
+            POSES_FIT_WEIGHT_WITH_SKIN,
+            weights_fit,
+        )
     }
 }
 
@@ -404,10 +421,7 @@ pub struct FusionOptions {
     /// Eq. 8), the alignments unposed again with those poses and `T_Fu`'s beta, and Eq. 7
     /// solved again from the last fusion shape (0: the model-only poses only).
     pub refine_rounds: usize,
-    /// lambda_fit of Eq. 7 (`None`: the per-frame `weights.fit`). 1 by default, the paper's
-    /// value for wide clothing: the fusion scan's points are weighted by area, which gives
-    /// the loose cloth of the torso and legs more weight than the model's dense face and hands
-    /// had, and with lambda_fit 3 it swells the body towards it (`docs/pipeline.md`).
+    /// lambda_fit of Eq. 7 (`None`, the default: [`FusionOptions::fit_weight_for`]).
     pub fit_weight: Option<f64>,
     /// Weight of the shape prior `|beta|^2` in Eq. 7 (beta in standard deviations; `None`, the
     /// default: [`super::fusion_shape::default_shape_prior`], 1e-4 when the fusion scan has skin
@@ -438,6 +452,24 @@ pub struct FusionOptions {
     pub beta: FusionBeta,
 }
 
+impl FusionOptions {
+    /// lambda_fit of Eq. 7: `fit_weight`, or by default [`FUSION_FIT_WEIGHT_WITH_SKIN`] where
+    /// the fusion scan has skin points (the paper's value for wide clothing) and `weights_fit`
+    /// (the paper's 3) where it has none. The fusion points are weighted by area, which gives
+    /// the loose cloth of the torso and legs more weight than the model's dense face and hands
+    /// had; with skin holding the body, lambda_fit 3 swelled it towards the cloth. All cloth,
+    /// E_fit is the only term that draws the body to the scan, and at 1 the outside term
+    /// pressed it inside (the six 12 x 40k sequences: 4.44 -> 3.51 mm at 3; `docs/pipeline.md`).
+    pub fn fit_weight_for(&self, has_skin: bool, weights_fit: f64) -> f64 {
+        fit_weight_by_skin(
+            self.fit_weight,
+            has_skin,
+            FUSION_FIT_WEIGHT_WITH_SKIN,
+            weights_fit,
+        )
+    }
+}
+
 impl Default for FusionOptions {
     fn default() -> Self {
         Self {
@@ -458,7 +490,7 @@ impl Default for FusionOptions {
                 ..SolverOptions::default()
             },
             refine_rounds: 1,
-            fit_weight: Some(1.0),
+            fit_weight: None,
             shape_prior: None,
             skin_consistency: SKIN_CONSISTENCY,
             beta: FusionBeta::Auto,
@@ -614,6 +646,16 @@ mod tests {
         o.poses.fit_weight = Some(0.5);
         assert_eq!(o.poses.fit_weight_for(true, 3.0), 0.5);
         assert_eq!(o.poses.fit_weight_for(false, 3.0), 0.5);
+        // Eq. 7 likewise: 1 where skin holds the body, the per-frame weight all cloth.
+        assert_eq!(
+            o.fusion.fit_weight_for(true, 3.0),
+            FUSION_FIT_WEIGHT_WITH_SKIN
+        );
+        assert_eq!(o.fusion.fit_weight_for(false, 3.0), 3.0);
+        o.fusion.fit_weight = Some(2.0);
+        assert_eq!(o.fusion.fit_weight_for(true, 3.0), 2.0);
+        assert_eq!(o.fusion.fit_weight_for(false, 3.0), 2.0);
+        o.fusion.fit_weight = None;
         o.fusion.shape_prior = Some(-1e-4);
         assert!(o.validate().unwrap_err().contains("fusion shape prior"));
         o.fusion.shape_prior = None;
