@@ -636,26 +636,26 @@ mod tests {
         assert!(o.validate().unwrap_err().contains("poses fit weight"));
         o.poses.fit_weight = None;
         assert!(o.validate().is_ok());
-        // By default the pose fits pull lightly where skin holds the body, as the other
-        // per-frame stages without it; a weight given holds for both.
-        assert_eq!(
-            o.poses.fit_weight_for(true, 3.0),
-            POSES_FIT_WEIGHT_WITH_SKIN
-        );
-        assert_eq!(o.poses.fit_weight_for(false, 3.0), 3.0);
-        o.poses.fit_weight = Some(0.5);
-        assert_eq!(o.poses.fit_weight_for(true, 3.0), 0.5);
-        assert_eq!(o.poses.fit_weight_for(false, 3.0), 0.5);
-        // Eq. 7 likewise: 1 where skin holds the body, the per-frame weight all cloth.
-        assert_eq!(
-            o.fusion.fit_weight_for(true, 3.0),
-            FUSION_FIT_WEIGHT_WITH_SKIN
-        );
-        assert_eq!(o.fusion.fit_weight_for(false, 3.0), 3.0);
-        o.fusion.fit_weight = Some(2.0);
-        assert_eq!(o.fusion.fit_weight_for(true, 3.0), 2.0);
-        assert_eq!(o.fusion.fit_weight_for(false, 3.0), 2.0);
-        o.fusion.fit_weight = None;
+        // By default the pose fits pull lightly where skin holds the body and Eq. 7 at 1, both
+        // at the other per-frame stages' weight without skin; a weight given holds for both.
+        let defaults = [
+            (
+                o.poses.fit_weight_for(true, 3.0),
+                POSES_FIT_WEIGHT_WITH_SKIN,
+            ),
+            (o.poses.fit_weight_for(false, 3.0), 3.0),
+            (
+                o.fusion.fit_weight_for(true, 3.0),
+                FUSION_FIT_WEIGHT_WITH_SKIN,
+            ),
+            (o.fusion.fit_weight_for(false, 3.0), 3.0),
+        ];
+        for (weight, expected) in defaults {
+            assert_eq!(weight, expected);
+        }
+        for has_skin in [true, false] {
+            assert_eq!(fit_weight_by_skin(Some(0.5), has_skin, 1.0, 3.0), 0.5);
+        }
         o.fusion.shape_prior = Some(-1e-4);
         assert!(o.validate().unwrap_err().contains("fusion shape prior"));
         o.fusion.shape_prior = None;
