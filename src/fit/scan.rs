@@ -15,6 +15,23 @@ pub(crate) fn quantile(values: &mut [f64], q: f64) -> f64 {
     *values.select_nth_unstable_by(k, f64::total_cmp).1
 }
 
+/// The median of `values`: the middle value, or the mean of the middle two for an even count
+/// (`values` is reordered). `values` must not be empty.
+pub(crate) fn median(values: &mut [f64]) -> f64 {
+    let n = values.len();
+    let (lower, &mut upper, _) = values.select_nth_unstable_by(n / 2, f64::total_cmp);
+    if n % 2 == 1 {
+        return upper;
+    }
+    // The selection leaves the smaller half below: its largest is the other middle value.
+    let below = lower
+        .iter()
+        .copied()
+        .max_by(f64::total_cmp)
+        .unwrap_or(upper);
+    0.5 * (below + upper)
+}
+
 /// Whether a scan point is skin (Eq. 3) or cloth (Eq. 4 and E_fit).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum PointLabel {
@@ -240,6 +257,15 @@ impl FitScan {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_median_is_the_middle_value_or_the_mean_of_the_middle_two() {
+        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&mut [4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert_eq!(median(&mut [7.0]), 7.0);
+        // Nearest-rank quantile at 0.5 takes one of the middle two instead.
+        assert_eq!(quantile(&mut [4.0, 1.0, 3.0, 2.0], 0.5), 3.0);
+    }
 
     #[test]
     fn drops_non_finite_points_and_rejects_empty_scans() {

@@ -156,11 +156,12 @@ pub fn fit_fusion_shape(
     let o = &options.fusion;
     let mut scan = FitScan::new(&fusion.points, Some(&fusion.labels))?
         .with_point_weights(&point_weights(fusion, o.skin_consistency))?;
+    let has_skin = scan.skin_count() > 0;
     let mut weights = options.weights;
-    weights.fit = o.fit_weight_for(scan.skin_count() > 0, weights.fit);
+    weights.fit = o.fit_weight_for(has_skin, weights.fit);
     weights.shape_prior = o
         .shape_prior
-        .unwrap_or_else(|| default_shape_prior(scan.skin_count() > 0, start_beta));
+        .unwrap_or_else(|| default_shape_prior(has_skin, start_beta));
     let objective = Objective {
         weights,
         scales: options.scales,
@@ -168,7 +169,7 @@ pub fn fit_fusion_shape(
         ..Objective::default()
     };
     let leg_skin = leg_skin_fraction(fusion, &leg_vertices(model));
-    let beta_held = o.beta.holds(scan.skin_count() > 0, leg_skin);
+    let beta_held = o.beta.holds(has_skin, leg_skin);
     let mut ws = Workspace::new();
     let mut state = FitState {
         template: None,

@@ -9,7 +9,7 @@
 use super::labelled_frame::LabelledFrame;
 use super::options::PipelineOptions;
 use super::progress::FitRelay;
-use crate::fit::scan::quantile;
+use crate::fit::scan::median;
 use crate::fit::{
     minimize, FitError, FitStage, FitState, FreeVariables, Objective, Problem, Workspace,
 };
@@ -63,29 +63,28 @@ pub fn typical_beta(model: &BodyModel, states: &[&FitState]) -> Vec<f64> {
     if states.is_empty() {
         return vec![0.0; model.n_shape()];
     }
-    // The mean of the middle two for an even count (nearest rank alone would keep a partly
-    // compressed squat frame, 8.4 sd off, that the mean of the middles leaves out).
-    let median = |mut values: Vec<f64>| {
-        let last = (values.len() - 1).max(1) as f64;
-        let (low, high) = ((values.len() - 1) / 2, values.len() / 2);
-        0.5 * (quantile(&mut values, low as f64 / last) + quantile(&mut values, high as f64 / last))
-    };
+    // The median takes the mean of the middle two for an even count (the nearest rank alone
+    // would keep a partly compressed squat frame, 8.4 sd off, that this leaves out).
     let centre: Vec<f64> = (0..model.n_shape())
-        .map(|k| median(states.iter().map(|s| s.beta[k]).collect()))
+        .map(|k| median(&mut states.iter().map(|s| s.beta[k]).collect::<Vec<_>>()))
         .collect();
-    let distance = |s: &FitState| -> f64 {
-        s.beta
-            .iter()
-            .zip(&centre)
-            .map(|(b, c)| (b - c) * (b - c))
-            .sum::<f64>()
-            .sqrt()
-    };
-    let limit = SHAPE_OUTLIER_FACTOR * median(states.iter().map(|s| distance(s)).collect());
+    let distances: Vec<f64> = states
+        .iter()
+        .map(|s| {
+            s.beta
+                .iter()
+                .zip(&centre)
+                .map(|(b, c)| (b - c) * (b - c))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .collect();
+    let limit = SHAPE_OUTLIER_FACTOR * median(&mut distances.clone());
     let kept: Vec<&FitState> = states
         .iter()
-        .copied()
-        .filter(|s| distance(s) <= limit)
+        .zip(&distances)
+        .filter(|(_, &d)| d <= limit)
+        .map(|(&s, _)| s)
         .collect();
     mean_beta(model, &kept)
 }
@@ -125,14 +124,14 @@ mod tests {
             .iter()
             .map(|&b| state(model, b, 0.0))
             .collect();
-        let with_squat: Vec<&FitState> = close.iter().collect();
+        let frames: Vec<&FitState> = close.iter().collect();
         // Without an outlier it is the mean.
-        let typical = typical_beta(model, &with_squat);
+        let typical = typical_beta(model, &frames);
         assert!((typical[0] - 1.0).abs() < 1e-12, "{typical:?}");
-        assert_eq!(typical, mean_beta(model, &with_squat));
+        assert_eq!(typical, mean_beta(model, &frames));
         // A compressed body far from the others is left out; the mean would follow it.
         let squat = state(model, -6.0, 4.0);
-        let mut all = with_squat.clone();
+        let mut all = frames.clone();
         all.push(&squat);
         let typical = typical_beta(model, &all);
         assert!(
