@@ -23,6 +23,7 @@ use super::free_form::FreeFormSteps;
 use super::fusion_scan::FusionScan;
 use super::options::PipelineOptions;
 use super::progress::FitRelay;
+use crate::fit::agreement::{AgreementLimits, ScanAgreement};
 use crate::fit::prior_term::SHAPE_BOUND;
 use crate::fit::skin_weight::set_skin_weights_from_alignment;
 use crate::fit::{
@@ -55,6 +56,33 @@ pub struct FusionShape {
     pub beta_held: bool,
     /// The skin fraction of the fusion scan's leg surface ([`leg_skin_fraction`]).
     pub leg_skin_fraction: f64,
+}
+
+/// Fusion points the agreement check of [`check_fusion_shape`] measures (an even subsample).
+pub const AGREEMENT_POINTS: usize = 20_000;
+
+/// Whether `shape` explains `fusion` in the canonical pose: section 4.1's agreement limits
+/// (median distance, coverage both ways; [`AgreementLimits::default`]) on an even subsample of
+/// the fusion points. `Err` names what is wrong, in words. Without a shape prior (all cloth, or
+/// a start outside the shape space) beta is held by nothing but the data, and on a skirt's
+/// filled alignments it ran off to tens of thousands of standard deviations: a body hundreds
+/// of metres wide.
+pub fn check_fusion_shape(
+    model: &BodyModel,
+    fusion: &FusionScan,
+    shape: &FusionShape,
+) -> Result<(), String> {
+    let step = fusion.points.len().div_ceil(AGREEMENT_POINTS).max(1);
+    let points: Vec<DVec3> = fusion.points.iter().step_by(step).copied().collect();
+    let limits = AgreementLimits::default();
+    ScanAgreement::measure(
+        &shape.template,
+        &model.data().triangles,
+        &points,
+        limits.near,
+    )
+    .map_err(|e| format!("cannot be measured against the fusion scan ({e})"))?
+    .check(&limits, "the fusion shape")
 }
 
 /// The weight of Eq. 7's shape prior when the fusion scan has skin points
@@ -328,6 +356,52 @@ mod tests {
             .iter()
             .zip(rest)
             .all(|(&l, v)| !l || v.y < pelvis + 0.05));
+    }
+
+    #[test]
+    fn a_fusion_shape_must_explain_its_fusion_scan() {
+        let model = crate::model::default_model::default_model();
+        let rest = model.data().template.clone();
+        // Three frames of the rest body, each a few millimetres out along +z.
+        let frames: Vec<Vec<DVec3>> = (1..=3)
+            .map(|k| {
+                rest.iter()
+                    .map(|v| *v + DVec3::Z * 0.002 * k as f64)
+                    .collect()
+            })
+            .collect();
+        let refs: Vec<&[DVec3]> = frames.iter().map(Vec::as_slice).collect();
+        let n = model.n_vertices();
+        let fusion = FusionScan::new(
+            &refs,
+            &model.data().triangles,
+            &vec![vec![PointLabel::Cloth; n]; 3],
+            &vec![vec![true; n]; 3],
+        )
+        .unwrap();
+        let shape = |offset: DVec3, scale: f64| FusionShape {
+            template: rest.iter().map(|v| *v * scale + offset).collect(),
+            beta: vec![0.0; model.n_shape()],
+            energies: Energies::default(),
+            inside_fraction: 0.0,
+            iterations: 0,
+            points: 0,
+            shape_prior: 0.0,
+            beta_held: false,
+            leg_skin_fraction: 0.0,
+        };
+        assert_eq!(
+            check_fusion_shape(model, &fusion, &shape(DVec3::ZERO, 1.0)),
+            Ok(())
+        );
+        // A body beside the scan, and one grown far past it (what a runaway beta gives).
+        let beside = check_fusion_shape(model, &fusion, &shape(DVec3::X * 0.5, 1.0)).unwrap_err();
+        assert!(
+            beside.starts_with("the fusion shape leaves the scan"),
+            "{beside}"
+        );
+        let grown = check_fusion_shape(model, &fusion, &shape(DVec3::ZERO, 300.0)).unwrap_err();
+        assert!(grown.contains("the fusion shape"), "{grown}");
     }
 
     #[test]

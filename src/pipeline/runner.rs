@@ -7,10 +7,10 @@
 use super::alignment::{align_sequence, FrameAlignment};
 use super::error::PipelineError;
 use super::fusion_scan::{observed_vertices, FusionScan};
-use super::fusion_shape::{fit_fusion_shape, FusionShape};
+use super::fusion_shape::{check_fusion_shape, fit_fusion_shape, FusionShape};
 use super::input::{prepare_input, ScanSequence};
 use super::labelled_frame::LabelledFrame;
-use super::options::PipelineOptions;
+use super::options::{FusionBeta, PipelineOptions};
 use super::parallel::{for_each_frame, worker_threads};
 use super::poses::{body_pose, mean_beta, typical_beta};
 use super::progress::{FitRelay, PipelineEvent, PipelineProgress, PipelineStage};
@@ -478,7 +478,19 @@ fn solve_fusion(
 ) -> Result<FusionShape, PipelineError> {
     let mut sink = |e: PipelineEvent| rec.event(&e);
     let mut relay = FitRelay::new(PipelineStage::FusionShape, None, &mut sink);
-    let r = fit_fusion_shape(model, scan, beta, poses_shape, options, &mut relay);
+    let mut r = fit_fusion_shape(model, scan, beta, poses_shape, options, &mut relay);
+    // A fitted beta that leaves the fusion scan is replaced by the held one.
+    if let Some(shape) = r.as_ref().ok().filter(|s| !s.beta_held && !relay.cancelled) {
+        if let Err(why) = check_fusion_shape(model, scan, shape) {
+            let _ = relay.warn(format!(
+                "{why}: the fusion shape is fitted again with beta held at the per-frame fits' \
+                 typical shape"
+            ));
+            let mut held = options.clone();
+            held.fusion.beta = FusionBeta::Poses;
+            r = fit_fusion_shape(model, scan, beta, poses_shape, &held, &mut relay);
+        }
+    }
     if relay.cancelled {
         return Err(PipelineError::Cancelled);
     }
