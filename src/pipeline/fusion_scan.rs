@@ -30,8 +30,10 @@ pub struct FusionScanOptions {
     /// the median over the frames of that vertex's unposed positions (offsets along the mean
     /// template's normal): a frame whose pose is slightly off would otherwise carve its error
     /// into the shape through E_outside. Infinite: every observed vertex, as in the paper.
-    /// 3 mm by default: on synthetic shortlong, 6 frames, all cloth, the detailed bodies go
-    /// from 8.1 to 3.8 mm (6 mm: 4.8); on soccer with labels from 2.72 to 2.64 mm.
+    /// 1 mm by default (`docs/pipeline.md`). It was 3 mm: on synthetic shortlong, 6 frames, all
+    /// cloth, that took the detailed bodies from 8.1 to 3.8 mm (6 mm: 4.8). With today's poses
+    /// 1 mm takes six 12 x 40k all-cloth sequences from 3.51 to 3.30 mm on average (the
+    /// female-petite squat 4.09 -> 2.96) and leaves their colour fits within 0.04 mm.
     pub max_inward_offset: f64,
 }
 
@@ -39,7 +41,7 @@ impl Default for FusionScanOptions {
     fn default() -> Self {
         Self {
             max_support_distance: 0.01,
-            max_inward_offset: 0.003,
+            max_inward_offset: 0.001,
         }
     }
 }
