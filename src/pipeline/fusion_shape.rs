@@ -58,12 +58,13 @@ pub struct FusionShape {
     pub leg_skin_fraction: f64,
 }
 
-/// Fusion points the agreement check of [`check_fusion_shape`] measures (an even subsample).
+/// About how many fusion points the agreement check of [`check_fusion_shape`] measures.
 pub const AGREEMENT_POINTS: usize = 20_000;
 
 /// Whether `shape` explains `fusion` in the canonical pose: section 4.1's agreement limits
-/// (median distance, coverage both ways; [`AgreementLimits::default`]) on an even subsample of
-/// the fusion points. `Err` names what is wrong, in words. Without a shape prior (all cloth, or
+/// (median distance, coverage both ways; [`AgreementLimits::default`]) on every k-th fusion
+/// point (evenly over the point order: with frames of one vertex count, the same vertices of
+/// every frame, spread as the model's vertices are). `Err` names what is wrong, in words. Without a shape prior (all cloth, or
 /// a start outside the shape space) beta is held by nothing but the data, and on a skirt's
 /// filled alignments it ran off to tens of thousands of standard deviations: a body hundreds
 /// of metres wide.
@@ -401,7 +402,10 @@ mod tests {
             "{beside}"
         );
         let grown = check_fusion_shape(model, &fusion, &shape(DVec3::ZERO, 300.0)).unwrap_err();
-        assert!(grown.contains("the fusion shape"), "{grown}");
+        assert!(
+            grown.starts_with("the fusion shape leaves the scan"),
+            "{grown}"
+        );
     }
 
     #[test]
