@@ -165,6 +165,17 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
         fitted["tracking"]["energies"]["foot_flat"].is_f64(),
         "{fitted}"
     );
+    // Each tracked body and the fusion shape are measured against their scans, and the limits
+    // they had to meet are recorded.
+    let median = |a: &serde_json::Value| a["median_distance_mm"].as_f64().unwrap_or(f64::NAN);
+    assert!(median(&fitted["tracking"]["agreement"]) < 30.0, "{fitted}");
+    assert!(median(&fusion["agreement"]) < 30.0, "{fusion}");
+    for stage in ["tracking", "fusion"] {
+        let limits = &p[stage]["acceptance"];
+        assert_eq!(limits["max_median_distance_mm"], 30.0, "{limits}");
+        assert_eq!(limits["near_mm"], 50.0, "{limits}");
+    }
+    assert_eq!(p["tracking"]["check_points"], 3000, "{p}");
     let glb = std::fs::read(out.join("result.glb")).unwrap();
     assert_eq!(&glb[..4], b"glTF");
     let (ok, err) = run(&["fit", &s(&dir.path().join("nothing")), "-o", &s(&out)]);

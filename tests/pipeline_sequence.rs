@@ -5,10 +5,11 @@
 
 mod pipeline_common;
 
-use bodyfuse::fit::{footwear, Footwear, SingleFrameOptions};
+use bodyfuse::fit::{footwear, AgreementLimits, Footwear, ScanAgreement, SingleFrameOptions};
 use bodyfuse::io::convention::{Bounds, Choice, Units, UpAxis};
 use bodyfuse::io::ply::{read_ply, write_ply_to_vec, Format};
 use bodyfuse::model::default_model::default_model;
+use bodyfuse::model::{PosedBody, Template};
 use bodyfuse::pipeline::options::LEG_SKIN_FOR_FITTED_BETA;
 use bodyfuse::pipeline::{
     fit_sequence, fusion_shape, prepare_input, AlignmentStart, FrameSelection, FrameStatus,
@@ -114,6 +115,18 @@ fn all_cloth_is_accurate_too() {
     );
     assert!(s.detailed_mm < 4.8, "detailed {:.2} mm", s.detailed_mm);
     assert!(fusion < 5.0, "fusion posed {:.2} mm", fusion);
+    // Both pass section 4.1's acceptance: the tracked bodies on their scans, the fusion shape on
+    // the fusion scan.
+    let near = |a: &ScanAgreement| a.median_distance < 0.01 && a.scan_coverage > 0.9;
+    assert!(
+        near(&r.fusion_shape.agreement),
+        "{:?}",
+        r.fusion_shape.agreement
+    );
+    for f in &r.frames {
+        let a = f.tracking.as_ref().unwrap().agreement;
+        assert!(a.as_ref().is_some_and(near), "{}: {a:?}", f.name);
+    }
 }
 
 #[test]
@@ -272,4 +285,55 @@ fn a_frame_that_cannot_be_aligned_is_skipped_with_a_warning() {
     assert!(r.frames[0].is_fitted() && r.frames[2].is_fitted());
     let s = score(default_model(), &r, truth());
     assert!(s.detailed_mm < 6.0, "detailed {:.2} mm", s.detailed_mm);
+}
+
+/// Acceptance limits no body meets (a median within a nanometre of the scan).
+fn unreachable_limits() -> AgreementLimits {
+    AgreementLimits {
+        max_median_distance: 1e-9,
+        ..AgreementLimits::default()
+    }
+}
+
+#[test]
+fn a_fusion_shape_or_tracked_body_that_misses_its_scan_is_replaced_with_a_warning() {
+    let model = default_model();
+    let mut options = PipelineOptions {
+        all_cloth: true,
+        ..PipelineOptions::default()
+    };
+    options.fusion.acceptance = unreachable_limits();
+    options.tracking.acceptance = unreachable_limits();
+    let r = fit_sequence(model, truth().sequence(), &options, &mut NoPipelineProgress).unwrap();
+    let has_warning = |text: &str| r.warnings.iter().any(|w| w.contains(text));
+    // All cloth Eq. 7 fits beta (`all_cloth_is_accurate_too`); failing the check, it is fitted
+    // again with beta held at the per-frame fits' typical shape, and the run says so.
+    assert!(r.fusion_shape.beta_held);
+    assert!(
+        has_warning("the fusion shape is fitted again with beta held"),
+        "{:?}",
+        r.warnings
+    );
+    assert!(r.fusion_shape.agreement.median_distance < 0.01);
+    for f in &r.frames {
+        let FrameStatus::TrackingFailed(why) = &f.status else {
+            panic!("{}: {:?}", f.name, f.status);
+        };
+        assert!(why.contains("the tracked body leaves the scan"), "{why}");
+        assert!(has_warning(&format!("{}: tracking failed", f.name)));
+        // The fallback body: the fusion shape in the frame's model-only pose, unmeasured.
+        let t = f.tracking.as_ref().unwrap();
+        let pose = &f.model_only.as_ref().unwrap().pose;
+        let fallback = PosedBody::new(
+            model,
+            Template::FreeForm(&r.fusion_shape.template),
+            &r.fusion_shape.beta,
+            pose,
+        );
+        assert_eq!(t.posed, fallback.vertices, "{}", f.name);
+        assert_eq!(t.agreement, None);
+    }
+    // Nothing else changes: the fallback bodies are still close to the truth.
+    let s = score(model, &r, truth());
+    assert!(s.detailed_mm < 8.0, "detailed {:.2} mm", s.detailed_mm);
 }

@@ -31,6 +31,27 @@ impl Default for AgreementLimits {
     }
 }
 
+impl AgreementLimits {
+    /// `Err` in words unless the distances are positive and finite and the coverage lies in
+    /// [0, 1] (`what` names whose limits these are).
+    pub fn validate(&self, what: &str) -> Result<(), String> {
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        if !(positive(self.max_median_distance) && positive(self.near)) {
+            return Err(format!(
+                "{what}: the median distance {} m and the coverage distance {} m must be positive",
+                self.max_median_distance, self.near
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.min_coverage) {
+            return Err(format!(
+                "{what}: the coverage {} must lie in [0, 1]",
+                self.min_coverage
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// How well a posed body explains a scan.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ScanAgreement {

@@ -3,7 +3,7 @@
 //! translation and joints, energies per term, timings per stage, the parameters, warnings and
 //! skipped frames.
 
-use crate::fit::{Energies, SolverOptions};
+use crate::fit::{AgreementLimits, Energies, ScanAgreement, SolverOptions};
 use crate::io::convention::{Choice, Decided};
 use crate::model::{BodyModel, Pose, PosedBody, Template};
 use crate::output::fusion_scan_ply::colour_scale_mm;
@@ -27,6 +27,18 @@ fn energies(e: &Energies) -> Value {
 fn solver(s: &SolverOptions) -> Value {
     json!({"max_iterations": s.max_iterations, "relative_tolerance": s.relative_tolerance,
            "max_trials": s.max_trials})
+}
+
+/// A body's agreement with its scan, in millimetres and fractions.
+fn agreement(a: &ScanAgreement) -> Value {
+    json!({"median_distance_mm": a.median_distance * 1e3, "scan_coverage": a.scan_coverage,
+           "body_coverage": a.body_coverage})
+}
+
+/// Acceptance limits, in millimetres and a fraction.
+fn limits(l: &AgreementLimits) -> Value {
+    json!({"max_median_distance_mm": l.max_median_distance * 1e3,
+           "min_coverage": l.min_coverage, "near_mm": l.near * 1e3})
 }
 
 fn pose(p: &Pose) -> (Value, Value) {
@@ -90,6 +102,7 @@ fn frame(model: &BodyModel, r: &SequenceResult, f: &FrameResult) -> Value {
         v["tracking"] = json!({
             "energies": energies(&t.energies),
             "inside_fraction": t.inside_fraction,
+            "agreement": t.agreement.as_ref().map(agreement),
             "iterations": t.iterations,
             "seconds": t.seconds,
         });
@@ -186,12 +199,15 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
             "shape_prior": o.fusion.shape_prior,
             "skin_consistency_mm": o.fusion.skin_consistency * 1e3,
             "beta": o.fusion.beta.name(),
+            "acceptance": limits(&o.fusion.acceptance),
         },
         "tracking": {
             "coupling_scale": o.tracking.coupling_scale, "free_pose": o.tracking.free_pose,
             "pose_points": o.tracking.pose_points, "pose_solver": solver(&o.tracking.pose_solver),
             "subsample": o.tracking.subsample, "subsample_solver": solver(&o.tracking.subsample_solver),
             "full_solver": solver(&o.tracking.full_solver),
+            "acceptance": limits(&o.tracking.acceptance),
+            "check_points": o.tracking.check_points,
         },
         "fps": o.fps,
     });
@@ -229,6 +245,7 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
             "shape_prior": r.fusion_shape.shape_prior,
             "beta_held": r.fusion_shape.beta_held,
             "leg_skin_fraction": r.fusion_shape.leg_skin_fraction,
+            "agreement": agreement(&r.fusion_shape.agreement),
         },
         "fusion_scan": {
             "file": "fusion_scan.ply",

@@ -23,14 +23,14 @@ use super::free_form::FreeFormSteps;
 use super::fusion_scan::FusionScan;
 use super::options::PipelineOptions;
 use super::progress::FitRelay;
-use crate::fit::agreement::{AgreementLimits, ScanAgreement};
+use crate::fit::agreement::ScanAgreement;
 use crate::fit::prior_term::SHAPE_BOUND;
 use crate::fit::skin_weight::set_skin_weights_from_alignment;
 use crate::fit::{
     minimize, Energies, FitError, FitScan, FitStage, FitState, FreeVariables, Objective,
     PointLabel, Problem, Workspace,
 };
-use crate::geometry::TriMesh;
+use crate::geometry::{SurfaceIndex, TriMesh};
 use crate::model::parts::{is_leg_joint, label_by_dominant_joint};
 use crate::model::{BodyModel, Pose, PosedBody};
 use glam::DVec3;
@@ -56,34 +56,32 @@ pub struct FusionShape {
     pub beta_held: bool,
     /// The skin fraction of the fusion scan's leg surface ([`leg_skin_fraction`]).
     pub leg_skin_fraction: f64,
+    /// How well `T_Fu` explains the fusion scan ([`fusion_agreement`]).
+    pub agreement: ScanAgreement,
 }
 
-/// About how many fusion points the agreement check of [`check_fusion_shape`] measures.
+/// About how many fusion points [`fusion_agreement`] measures.
 pub const AGREEMENT_POINTS: usize = 20_000;
 
-/// Whether `shape` explains `fusion` in the canonical pose: section 4.1's agreement limits
-/// (median distance, coverage both ways; [`AgreementLimits::default`]) on every k-th fusion
-/// point (evenly over the point order: with frames of one vertex count, the same vertices of
-/// every frame, spread as the model's vertices are). `Err` names what is wrong, in words. Without a shape prior (all cloth, or
-/// a start outside the shape space) beta is held by nothing but the data, and on a skirt's
-/// filled alignments it ran off to tens of thousands of standard deviations: a body hundreds
-/// of metres wide.
-pub fn check_fusion_shape(
+/// How well the body `vertices` (model topology, canonical pose) explains the fusion points of
+/// `scan`: [`ScanAgreement`] on about [`AGREEMENT_POINTS`] of them, spatially even
+/// ([`FitScan::subsample`]), coverage within `near` metres; `surface` is queried when it holds
+/// exactly this body. What [`FusionShape::agreement`] records and
+/// [`super::FusionOptions::acceptance`] judges.
+pub fn fusion_agreement(
     model: &BodyModel,
-    fusion: &FusionScan,
-    shape: &FusionShape,
-) -> Result<(), String> {
-    let step = fusion.points.len().div_ceil(AGREEMENT_POINTS).max(1);
-    let points: Vec<DVec3> = fusion.points.iter().step_by(step).copied().collect();
-    let limits = AgreementLimits::default();
-    ScanAgreement::measure(
-        &shape.template,
+    scan: &FitScan,
+    vertices: &[DVec3],
+    surface: Option<&SurfaceIndex>,
+    near: f64,
+) -> Result<ScanAgreement, FitError> {
+    ScanAgreement::measure_with(
+        surface,
+        vertices,
         &model.data().triangles,
-        &points,
-        limits.near,
+        scan.subsample(AGREEMENT_POINTS).points(),
+        near,
     )
-    .map_err(|e| format!("cannot be measured against the fusion scan ({e})"))?
-    .check(&limits, "the fusion shape")
 }
 
 /// The weight of Eq. 7's shape prior when the fusion scan has skin points
@@ -249,7 +247,15 @@ pub fn fit_fusion_shape(
         relay,
         |scan, state| set_weights(model, scan, state, options),
     )?;
+    let agreement = fusion_agreement(
+        model,
+        &scan,
+        &ws.data.posed.vertices,
+        ws.data.surface(),
+        o.acceptance.near,
+    )?;
     Ok(FusionShape {
+        agreement,
         template: state.rest_template(model),
         beta: state.beta,
         energies: end.energies,
@@ -280,6 +286,7 @@ fn set_weights(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fit::AgreementLimits;
 
     #[test]
     fn skin_consistency_weighs_spread_skin_down_and_is_off_at_zero() {
@@ -380,32 +387,20 @@ mod tests {
             &vec![vec![true; n]; 3],
         )
         .unwrap();
-        let shape = |offset: DVec3, scale: f64| FusionShape {
-            template: rest.iter().map(|v| *v * scale + offset).collect(),
-            beta: vec![0.0; model.n_shape()],
-            energies: Energies::default(),
-            inside_fraction: 0.0,
-            iterations: 0,
-            points: 0,
-            shape_prior: 0.0,
-            beta_held: false,
-            leg_skin_fraction: 0.0,
+        let scan = FitScan::new(&fusion.points, Some(&fusion.labels)).unwrap();
+        let limits = AgreementLimits::default();
+        let check = |offset: DVec3, scale: f64| {
+            let body: Vec<DVec3> = rest.iter().map(|v| *v * scale + offset).collect();
+            fusion_agreement(model, &scan, &body, None, limits.near)
+                .unwrap()
+                .check(&limits, "the fusion shape")
         };
-        assert_eq!(
-            check_fusion_shape(model, &fusion, &shape(DVec3::ZERO, 1.0)),
-            Ok(())
-        );
+        assert_eq!(check(DVec3::ZERO, 1.0), Ok(()));
         // A body beside the scan, and one grown far past it (what a runaway beta gives).
-        let beside = check_fusion_shape(model, &fusion, &shape(DVec3::X * 0.5, 1.0)).unwrap_err();
-        assert!(
-            beside.starts_with("the fusion shape leaves the scan"),
-            "{beside}"
-        );
-        let grown = check_fusion_shape(model, &fusion, &shape(DVec3::ZERO, 300.0)).unwrap_err();
-        assert!(
-            grown.starts_with("the fusion shape leaves the scan"),
-            "{grown}"
-        );
+        for (offset, scale) in [(DVec3::X * 0.5, 1.0), (DVec3::ZERO, 300.0)] {
+            let why = check(offset, scale).unwrap_err();
+            assert!(why.starts_with("the fusion shape leaves the scan"), "{why}");
+        }
     }
 
     #[test]

@@ -136,6 +136,18 @@ impl PipelineOptions {
         if !(self.alignment.max_median_distance > 0.0) {
             return Err("the alignment's acceptance distance must be positive".into());
         }
+        if let Restart::WhenPoor(limits) = &self.alignment.restart {
+            limits.validate("the alignment's restart")?;
+        }
+        self.fusion
+            .acceptance
+            .validate("the fusion shape's acceptance")?;
+        self.tracking
+            .acceptance
+            .validate("the tracking's acceptance")?;
+        if self.tracking.check_points == 0 {
+            return Err("the tracking's check needs at least one point".into());
+        }
         if let Some(r) = &self.alignment.recovery {
             if !(r.energy_ratio.is_finite() && r.energy_ratio >= 1.0) {
                 return Err(format!(
@@ -450,6 +462,12 @@ pub struct FusionOptions {
     /// out). Where the legs show skin, Eq. 7 sees them and improves on that shape.
     /// `Auto` by default (`docs/pipeline.md`).
     pub beta: FusionBeta,
+    /// What a fitted (not held) fusion shape must meet against the fusion scan in the canonical
+    /// pose ([`super::fusion_shape::FusionShape::agreement`]; section 4.1's limits by default);
+    /// one that fails is fitted again with beta held (not in the paper). Without a shape prior
+    /// only the data hold beta, and on a skirt's filled alignments it ran off to 5e4 standard
+    /// deviations: a body hundreds of metres wide.
+    pub acceptance: AgreementLimits,
 }
 
 impl FusionOptions {
@@ -494,6 +512,7 @@ impl Default for FusionOptions {
             shape_prior: None,
             skin_consistency: SKIN_CONSISTENCY,
             beta: FusionBeta::Auto,
+            acceptance: AgreementLimits::default(),
         }
     }
 }
@@ -518,6 +537,12 @@ pub struct TrackingOptions {
     pub subsample_solver: SolverOptions,
     /// Solver limits on every point.
     pub full_solver: SolverOptions,
+    /// What a tracked body must meet against its frame's scan ([`TrackedFrame::agreement`](super::TrackedFrame),
+    /// section 4.1's limits by default); a frame whose body fails is reported as
+    /// [`super::FrameStatus::TrackingFailed`] and gets the fallback body.
+    pub acceptance: AgreementLimits,
+    /// Scan points (spatially even) of that check.
+    pub check_points: usize,
 }
 
 impl Default for TrackingOptions {
@@ -542,6 +567,8 @@ impl Default for TrackingOptions {
                 relative_tolerance: 5e-4,
                 ..SolverOptions::default()
             },
+            acceptance: AgreementLimits::default(),
+            check_points: 3000,
         }
     }
 }

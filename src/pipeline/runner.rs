@@ -7,7 +7,7 @@
 use super::alignment::{align_sequence, FrameAlignment};
 use super::error::PipelineError;
 use super::fusion_scan::{observed_vertices, FusionScan};
-use super::fusion_shape::{check_fusion_shape, fit_fusion_shape, FusionShape};
+use super::fusion_shape::{fit_fusion_shape, FusionShape};
 use super::input::{prepare_input, ScanSequence};
 use super::labelled_frame::LabelledFrame;
 use super::options::{FusionBeta, PipelineOptions};
@@ -481,7 +481,10 @@ fn solve_fusion(
     let mut r = fit_fusion_shape(model, scan, beta, poses_shape, options, &mut relay);
     // A fitted beta that leaves the fusion scan is replaced by the held one.
     if let Some(shape) = r.as_ref().ok().filter(|s| !s.beta_held && !relay.cancelled) {
-        if let Err(why) = check_fusion_shape(model, scan, shape) {
+        let check = shape
+            .agreement
+            .check(&options.fusion.acceptance, "the fusion shape");
+        if let Err(why) = check {
             let _ = relay.warn(format!(
                 "{why}: the fusion shape is fitted again with beta held at the per-frame fits' \
                  typical shape"
@@ -523,6 +526,7 @@ fn fallback_body(
         posed,
         energies: Energies::default(),
         inside_fraction: 0.0,
+        agreement: None,
         iterations: 0,
         seconds: 0.0,
     }

@@ -18,7 +18,7 @@ use super::progress::FitRelay;
 use crate::fit::progress::Stopwatch;
 use crate::fit::{
     minimize, CouplingTarget, Energies, FitError, FitScan, FitStage, FitState, FreeVariables,
-    Objective, Problem, Workspace,
+    Objective, Problem, ScanAgreement, Workspace,
 };
 use crate::model::{BodyModel, Pose, PosedBody};
 use glam::DVec3;
@@ -34,6 +34,10 @@ pub struct TrackedFrame {
     pub energies: Energies,
     /// Fraction of the frame's cloth points inside the body.
     pub inside_fraction: f64,
+    /// How well the posed body explains the frame's scan
+    /// ([`TrackingOptions::check_points`](super::TrackingOptions) spatially even points);
+    /// `None` for a fallback body, which was not tracked.
+    pub agreement: Option<ScanAgreement>,
     /// Solver iterations over all steps.
     pub iterations: usize,
     /// Seconds it took.
@@ -83,11 +87,22 @@ pub fn track_frame(
     };
     let end = steps.run(model, &mut scan, &mut state, &mut ws, relay, |_, _| Ok(()))?;
     let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
+    let agreement = ScanAgreement::measure_with(
+        ws.data.surface(),
+        &posed,
+        &model.data().triangles,
+        scan.subsample(o.check_points).points(),
+        o.acceptance.near,
+    )?;
+    agreement
+        .check(&o.acceptance, "the tracked body")
+        .map_err(FitError::PoorFit)?;
     Ok(TrackedFrame {
         state,
         posed,
         energies: end.energies,
         inside_fraction: end.inside_fraction,
+        agreement: Some(agreement),
         iterations: pose_iterations + end.iterations,
         seconds: clock.elapsed(),
     })
