@@ -5,18 +5,25 @@
 
 mod pipeline_common;
 
-use bodyfuse::fit::{footwear, AgreementLimits, Footwear, ScanAgreement, SingleFrameOptions};
+use bodyfuse::fit::{
+    footwear, AgreementLimits, Footwear, PointLabel, ScanAgreement, SingleFrameOptions,
+};
 use bodyfuse::io::convention::{Bounds, Choice, Units, UpAxis};
 use bodyfuse::io::ply::{read_ply, write_ply_to_vec, Format};
 use bodyfuse::model::default_model::default_model;
-use bodyfuse::model::{PosedBody, Template};
+use bodyfuse::pipeline::labelled_frame::LabelledFrame;
 use bodyfuse::pipeline::options::LEG_SKIN_FOR_FITTED_BETA;
+use bodyfuse::pipeline::progress::FitRelay;
+use bodyfuse::pipeline::tracking::{fallback_body, track_frame, Tracking};
 use bodyfuse::pipeline::{
     fit_sequence, fusion_shape, prepare_input, AlignmentStart, FrameSelection, FrameStatus,
-    NoPipelineProgress, PipelineOptions, Recovery, ScanSequence, SequenceResult,
+    NoPipelineProgress, PipelineEvent, PipelineOptions, PipelineStage, Recovery, ScanSequence,
+    SequenceResult,
 };
 use bodyfuse::synth::SynthConfig;
+use glam::DVec3;
 use pipeline_common::*;
+use std::ops::ControlFlow;
 use std::sync::OnceLock;
 
 const POINTS: usize = 5000;
@@ -37,6 +44,11 @@ fn fit(sequence: ScanSequence, all_cloth: bool) -> SequenceResult {
 fn colour_fit() -> &'static SequenceResult {
     static R: OnceLock<SequenceResult> = OnceLock::new();
     R.get_or_init(|| fit(truth().sequence(), false))
+}
+
+fn all_cloth_fit() -> &'static SequenceResult {
+    static R: OnceLock<SequenceResult> = OnceLock::new();
+    R.get_or_init(|| fit(truth().sequence(), true))
 }
 
 #[test]
@@ -100,7 +112,7 @@ fn colour_segmentation_gives_accurate_detailed_bodies() {
 #[test]
 fn all_cloth_is_accurate_too() {
     let model = default_model();
-    let r = fit(truth().sequence(), true);
+    let r = all_cloth_fit();
     assert_eq!(r.segmentation_mode, "all-cloth (requested)");
     assert_eq!(r.fusion_shape.shape_prior, 0.0);
     assert_eq!(r.skin_fraction, 0.0);
@@ -296,7 +308,7 @@ fn unreachable_limits() -> AgreementLimits {
 }
 
 #[test]
-fn a_fusion_shape_or_tracked_body_that_misses_its_scan_is_replaced_with_a_warning() {
+fn unmet_acceptance_limits_refit_the_fusion_shape_and_judge_each_tracked_body() {
     let model = default_model();
     let mut options = PipelineOptions {
         all_cloth: true,
@@ -315,25 +327,76 @@ fn a_fusion_shape_or_tracked_body_that_misses_its_scan_is_replaced_with_a_warnin
         r.warnings
     );
     assert!(r.fusion_shape.agreement.median_distance < 0.01);
+    // Every tracked body fails too. Where the fallback body (the fusion shape in the frame's
+    // model-only pose) is nearer to the scan it replaces the tracked one; otherwise the tracked
+    // body is kept. Either way the run names the frame.
     for f in &r.frames {
-        let FrameStatus::TrackingFailed(why) = &f.status else {
-            panic!("{}: {:?}", f.name, f.status);
-        };
-        assert!(why.contains("the tracked body leaves the scan"), "{why}");
-        assert!(has_warning(&format!("{}: tracking failed", f.name)));
-        // The fallback body: the fusion shape in the frame's model-only pose, unmeasured.
         let t = f.tracking.as_ref().unwrap();
+        let a = t.agreement.expect("measured");
         let pose = &f.model_only.as_ref().unwrap().pose;
-        let fallback = PosedBody::new(
-            model,
-            Template::FreeForm(&r.fusion_shape.template),
-            &r.fusion_shape.beta,
-            pose,
-        );
-        assert_eq!(t.posed, fallback.vertices, "{}", f.name);
-        assert_eq!(t.agreement, None);
+        let fallback = fallback_body(model, pose, &r.fusion_shape);
+        match &f.status {
+            FrameStatus::TrackingFailed(why) => {
+                assert!(why.contains("the tracked body leaves the scan"), "{why}");
+                assert!(has_warning(&format!("{}: tracking failed", f.name)));
+                assert_eq!(t.posed, fallback.posed, "{}", f.name);
+            }
+            FrameStatus::Fitted => {
+                assert!(has_warning(&format!(
+                    "{}: the tracked body leaves the scan",
+                    f.name
+                )));
+                assert_ne!(t.posed, fallback.posed, "{}", f.name);
+            }
+            other => panic!("{}: {other:?}", f.name),
+        }
+        assert!(a.median_distance < 0.015, "{}: {a:?}", f.name);
     }
     // Nothing else changes: the fallback bodies are still close to the truth.
     let s = score(model, &r, truth());
     assert!(s.detailed_mm < 8.0, "detailed {:.2} mm", s.detailed_mm);
+}
+
+#[test]
+fn a_tracked_body_far_from_its_scan_is_replaced_by_the_nearer_fallback() {
+    let model = default_model();
+    let r = all_cloth_fit();
+    let input = prepare_input(truth().sequence(), Choice::Auto, Choice::Auto, None).unwrap();
+    let (scan, fitted) = (&input.frames[1], &r.frames[1]);
+    let labels = vec![PointLabel::Cloth; scan.points.len()];
+    let vertex_labels = vec![PointLabel::Cloth; model.n_vertices()];
+    let frame = LabelledFrame {
+        points: &scan.points,
+        ground: scan.ground,
+        labels: &labels,
+        vertex_labels: &vertex_labels,
+        alignment: fitted.alignment.as_ref().unwrap(),
+    };
+    let model_only = &fitted.model_only.as_ref().unwrap().pose;
+    // Without the pose-only step the pose stays where tracking starts.
+    let mut options = r.options.clone();
+    options.tracking.pose_points = 0;
+    let track = |start: &bodyfuse::model::Pose| {
+        let mut sink = |_: PipelineEvent| ControlFlow::Continue(());
+        let mut relay = FitRelay::new(PipelineStage::Tracking, Some(1), &mut sink);
+        let fusion = &r.fusion_shape;
+        track_frame(
+            model, &frame, start, model_only, fusion, &options, &mut relay,
+        )
+        .unwrap()
+    };
+    assert!(matches!(track(model_only), Tracking::Accepted(_)));
+    // Started 0.3 m to the side, the tracked body cannot reach its scan.
+    let mut aside = model_only.clone();
+    aside.translation += DVec3::X * 0.3;
+    let Tracking::Replaced(fallback, why) = track(&aside) else {
+        panic!("the tracked body 0.3 m aside was not replaced");
+    };
+    assert!(why.starts_with("the tracked body leaves the scan"), "{why}");
+    assert_eq!(
+        fallback.posed,
+        fallback_body(model, model_only, &r.fusion_shape).posed
+    );
+    let a = fallback.agreement.expect("the fallback is measured");
+    assert!(a.median_distance < 0.015, "{a:?}");
 }

@@ -16,10 +16,10 @@ use super::poses::{body_pose, mean_beta, typical_beta};
 use super::progress::{FitRelay, PipelineEvent, PipelineProgress, PipelineStage};
 use super::result::{FrameResult, FrameStatus, SequenceResult, StageTimings};
 use super::segmentation::{default_segmenter, AllCloth, SegmentFrame, Segmenter};
-use super::tracking::{fusion_pose, track_frame, TrackedFrame};
+use super::tracking::{fallback_body, fusion_pose, track_frame, TrackedFrame, Tracking};
 use crate::fit::progress::Stopwatch;
-use crate::fit::{Energies, FitError, FitState, PointLabel};
-use crate::model::{BodyModel, Pose, PosedBody, Template};
+use crate::fit::{FitError, FitState, PointLabel};
+use crate::model::{BodyModel, Pose};
 use std::ops::ControlFlow;
 
 /// Fits a sequence with the default segmentation: skin/cloth from colour
@@ -328,7 +328,8 @@ pub fn fit_sequence_with(
 
     // Tracking (Eq. 8), independent frames.
     let stage = PipelineStage::Tracking;
-    let tracked: Vec<Result<TrackedFrame, String>> =
+    // A frame whose tracking fails gets the reason, and its fallback body when it was measured.
+    let tracked: Vec<Result<TrackedFrame, (String, Option<TrackedFrame>)>> =
         rec.stage(stage, aligned.len(), &mut timings.tracking, |rec| {
             for_each_frame(aligned.len(), rec, |j, sink| {
                 let k = aligned[j];
@@ -339,34 +340,45 @@ pub fn fit_sequence_with(
                 })
                 .is_break()
                 {
-                    return Err("cancelled".into());
+                    return Err(("cancelled".into(), None));
                 }
                 let mut relay = FitRelay::new(PipelineStage::Tracking, Some(k), sink);
                 let pose = &unposing_poses[j];
-                match track_frame(
+                let name = &frames[k].name;
+                let instead = "its body is the fusion shape in its model-only (or alignment) pose";
+                let tracking = track_frame(
                     model,
                     &labelled[j],
                     pose,
+                    fallback_pose(&poses[j], aligned_state(k)),
                     &fusion_shape,
                     options,
                     &mut relay,
-                ) {
-                    Ok(t) => {
-                        let _ = relay.send(PipelineEvent::FrameFinished {
-                            stage: PipelineStage::Tracking,
-                            frame: k,
-                            energies: t.energies,
-                            seconds: t.seconds,
-                        });
-                        Ok(t)
+                );
+                let t = match tracking {
+                    Ok(Tracking::Accepted(t)) => t,
+                    Ok(Tracking::Kept(t, why)) => {
+                        let _ = relay.warn(format!(
+                            "{name}: {why}; the tracked body is kept, the nearer of the two"
+                        ));
+                        t
+                    }
+                    Ok(Tracking::Replaced(fallback, why)) => {
+                        let _ = relay.warn(format!("{name}: tracking failed ({why}); {instead}"));
+                        return Err((why, Some(fallback)));
                     }
                     Err(e) => {
-                        let instead =
-                            "its body is the fusion shape in its model-only (or alignment) pose";
-                        warn_failed(&mut relay, &frames[k].name, "tracking", &e, instead);
-                        Err(e.to_string())
+                        warn_failed(&mut relay, name, "tracking", &e, instead);
+                        return Err((e.to_string(), None));
                     }
-                }
+                };
+                let _ = relay.send(PipelineEvent::FrameFinished {
+                    stage: PipelineStage::Tracking,
+                    frame: k,
+                    energies: t.energies,
+                    seconds: t.seconds,
+                });
+                Ok(t)
             })
         })?;
 
@@ -396,13 +408,12 @@ pub fn fit_sequence_with(
                 result.skin_points = labels.iter().filter(|&&l| l == PointLabel::Skin).count();
                 match tracked.next().expect("one tracking per aligned frame") {
                     Ok(t) => result.tracking = Some(t),
-                    Err(why) => {
+                    Err((why, fallback)) => {
                         result.status = FrameStatus::TrackingFailed(why);
-                        let pose = result
-                            .model_only
-                            .as_ref()
-                            .map_or(&a.state.pose, |m| &m.pose);
-                        result.tracking = Some(fallback_body(model, pose, &fusion_shape));
+                        let pose = fallback_pose(&result.model_only, &a);
+                        result.tracking = Some(
+                            fallback.unwrap_or_else(|| fallback_body(model, pose, &fusion_shape)),
+                        );
                     }
                 }
                 result.alignment = Some(a);
@@ -503,31 +514,9 @@ fn solve_fusion(
     })
 }
 
-/// The fusion shape in the frame's pose: the body of a frame whose tracking failed.
-fn fallback_body(
-    model: &BodyModel,
-    pose: &crate::model::Pose,
-    fusion: &super::fusion_shape::FusionShape,
-) -> TrackedFrame {
-    let state = FitState {
-        template: Some(fusion.template.clone()),
-        beta: fusion.beta.clone(),
-        pose: pose.clone(),
-    };
-    let posed = PosedBody::new(
-        model,
-        Template::FreeForm(&fusion.template),
-        &state.beta,
-        &state.pose,
-    )
-    .vertices;
-    TrackedFrame {
-        state,
-        posed,
-        energies: Energies::default(),
-        inside_fraction: 0.0,
-        agreement: None,
-        iterations: 0,
-        seconds: 0.0,
-    }
+/// The pose a frame's fallback body takes: its model-only pose, or its alignment's without one.
+fn fallback_pose<'a>(model_only: &'a Option<FitState>, alignment: &'a FrameAlignment) -> &'a Pose {
+    model_only
+        .as_ref()
+        .map_or(&alignment.state.pose, |m| &m.pose)
 }

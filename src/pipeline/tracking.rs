@@ -49,16 +49,32 @@ pub const TRACKING_POSE: FitStage = FitStage::Custom("tracking pose");
 /// The free-form steps' name.
 pub const TRACKING_FREE_FORM: FitStage = FitStage::Custom("tracking free-form");
 
+/// A frame's tracking judged by [`TrackingOptions::acceptance`](super::TrackingOptions).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Tracking {
+    /// The tracked body explains the scan.
+    Accepted(TrackedFrame),
+    /// The tracked body fails the limits (the reason), but the fallback body is no closer to
+    /// the scan (median distance): it is kept. Wide clothing does this: under a skirt the legs
+    /// stand far from every scan point, and the body fails on its coverage, however right.
+    Kept(TrackedFrame, String),
+    /// The tracked body fails the limits (the reason) and the fallback body, [`fallback_body`]
+    /// in the frame's fallback pose (measured), is closer to the scan: it replaces it.
+    Replaced(TrackedFrame, String),
+}
+
 /// Solves Eq. 8 for one labelled `frame` (g of Eq. 3 from its alignment), started from `pose`,
-/// coupled to `fusion`.
+/// coupled to `fusion`, and judges the tracked body against the frame's scan; the fallback body
+/// it is compared with is `fusion` in `fallback_pose` (the frame's model-only pose).
 pub fn track_frame(
     model: &BodyModel,
     frame: &LabelledFrame,
     pose: &Pose,
+    fallback_pose: &Pose,
     fusion: &FusionShape,
     options: &PipelineOptions,
     relay: &mut FitRelay,
-) -> Result<TrackedFrame, FitError> {
+) -> Result<Tracking, FitError> {
     let clock = Stopwatch::start();
     let mut scan = frame.weighted_scan(model, &options.skin_weight, None)?;
     let objective = tracking_objective(fusion, &scan, options);
@@ -87,17 +103,13 @@ pub fn track_frame(
     };
     let end = steps.run(model, &mut scan, &mut state, &mut ws, relay, |_, _| Ok(()))?;
     let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
-    let agreement = ScanAgreement::measure_with(
-        ws.data.surface(),
-        &posed,
-        &model.data().triangles,
-        scan.subsample(o.check_points).points(),
-        o.acceptance.near,
-    )?;
-    agreement
-        .check(&o.acceptance, "the tracked body")
-        .map_err(FitError::PoorFit)?;
-    Ok(TrackedFrame {
+    let check = scan.subsample(o.check_points);
+    let measure = |body: &[DVec3], surface| {
+        let triangles = &model.data().triangles;
+        ScanAgreement::measure_with(surface, body, triangles, check.points(), o.acceptance.near)
+    };
+    let agreement = measure(&posed, ws.data.surface())?;
+    let tracked = TrackedFrame {
         state,
         posed,
         energies: end.energies,
@@ -105,7 +117,39 @@ pub fn track_frame(
         agreement: Some(agreement),
         iterations: pose_iterations + end.iterations,
         seconds: clock.elapsed(),
+    };
+    let Err(why) = agreement.check(&o.acceptance, "the tracked body") else {
+        return Ok(Tracking::Accepted(tracked));
+    };
+    let mut fallback = fallback_body(model, fallback_pose, fusion);
+    let theirs = measure(&fallback.posed, None)?;
+    fallback.agreement = Some(theirs);
+    let medians = format!(
+        "median {:.1} mm against the fusion shape's {:.1} in its model-only pose",
+        agreement.median_distance * 1e3,
+        theirs.median_distance * 1e3
+    );
+    Ok(if theirs.median_distance < agreement.median_distance {
+        Tracking::Replaced(fallback, format!("{why}; {medians}"))
+    } else {
+        Tracking::Kept(tracked, format!("{why}; {medians}"))
     })
+}
+
+/// The fusion shape `T_Fu` in `pose`: the body of a frame whose tracking failed (unmeasured,
+/// no energies).
+pub fn fallback_body(model: &BodyModel, pose: &Pose, fusion: &FusionShape) -> TrackedFrame {
+    let state = on_fusion(fusion, pose);
+    let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
+    TrackedFrame {
+        state,
+        posed,
+        energies: Energies::default(),
+        inside_fraction: 0.0,
+        agreement: None,
+        iterations: 0,
+        seconds: 0.0,
+    }
 }
 
 /// The fusion shape `T_Fu` (template and beta) in `pose`: where Eq. 8 starts.
