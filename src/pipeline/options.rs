@@ -538,8 +538,9 @@ pub struct TrackingOptions {
     /// Solver limits on every point.
     pub full_solver: SolverOptions,
     /// What a tracked body must meet against its frame's scan ([`TrackedFrame::agreement`](super::TrackedFrame),
-    /// section 4.1's limits by default); a frame whose body fails is reported as
-    /// [`super::FrameStatus::TrackingFailed`] and gets the fallback body.
+    /// section 4.1's limits by default; not in the paper). A body that fails gives way to the
+    /// fallback body where that lies nearer the scan ([`super::tracking::Tracking`]: the frame is
+    /// then [`super::FrameStatus::TrackingFailed`]), and is kept with a warning otherwise.
     pub acceptance: AgreementLimits,
     /// Scan points (spatially even) of that check.
     pub check_points: usize,

@@ -18,7 +18,9 @@ use glam::DVec3;
 pub enum FrameStatus {
     /// Aligned and tracked.
     Fitted,
-    /// Aligned, but tracking failed: the body is the fusion shape in the alignment's pose.
+    /// Aligned, but tracking failed, or its body explained the scan less than the fallback
+    /// ([`super::tracking::Tracking::Replaced`]): the body is the fusion shape in the frame's
+    /// model-only pose (the alignment's without one).
     TrackingFailed(String),
     /// Not aligned (the reason names the file): no outputs for this frame.
     Skipped(String),

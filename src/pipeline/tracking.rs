@@ -103,10 +103,10 @@ pub fn track_frame(
     };
     let end = steps.run(model, &mut scan, &mut state, &mut ws, relay, |_, _| Ok(()))?;
     let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
-    let check = scan.subsample(o.check_points);
+    let even = scan.subsample(o.check_points);
     let measure = |body: &[DVec3], surface| {
         let triangles = &model.data().triangles;
-        ScanAgreement::measure_with(surface, body, triangles, check.points(), o.acceptance.near)
+        ScanAgreement::measure_with(surface, body, triangles, even.points(), o.acceptance.near)
     };
     let agreement = measure(&posed, ws.data.surface())?;
     let tracked = TrackedFrame {
