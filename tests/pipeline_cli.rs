@@ -170,6 +170,8 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
     let median = |a: &serde_json::Value| a["median_distance_mm"].as_f64().unwrap_or(f64::NAN);
     assert!(median(&fitted["tracking"]["agreement"]) < 30.0, "{fitted}");
     assert!(median(&fusion["agreement"]) < 30.0, "{fusion}");
+    assert_eq!(fitted["tracking"]["agreement"]["meets_acceptance"], true);
+    assert_eq!(fusion["agreement"]["meets_acceptance"], true);
     for stage in ["tracking", "fusion"] {
         let limits = &p[stage]["acceptance"];
         assert_eq!(limits["max_median_distance_mm"], 30.0, "{limits}");

@@ -13,7 +13,7 @@ use bodyfuse::model::{load_model, BodyModel};
 use bodyfuse::output::fit_output_files;
 use bodyfuse::output::result_json::result_json;
 use bodyfuse::pipeline::{
-    fit_sequence, parse_weight_overrides, FrameSelection, FusionBeta, PipelineEvent,
+    fit_sequence, parse_weight_overrides, FrameSelection, FrameStatus, FusionBeta, PipelineEvent,
     PipelineOptions, PipelineProgress, PipelineStage, ScanSequence, SequenceResult,
 };
 use clap::Args;
@@ -273,6 +273,16 @@ fn summary(result: &SequenceResult, out: &Path) -> String {
         "seconds: alignment {:.1}, segmentation {:.1}, poses {:.1}, fusion scan {:.1}, fusion shape {:.1}, tracking {:.1}, total {:.1} ({} thread(s))\n",
         t.alignment, t.segmentation, t.poses, t.fusion_scan, t.fusion_shape, t.tracking, t.total, result.threads
     );
+    let fallbacks = result
+        .frames
+        .iter()
+        .filter(|f| matches!(f.status, FrameStatus::TrackingFailed(_)))
+        .count();
+    if fallbacks > 0 {
+        s += &format!(
+            "{fallbacks} frame(s) whose tracking failed have the fusion shape in their pose as body\n"
+        );
+    }
     if !result.warnings.is_empty() {
         s += &format!(
             "{} warning(s), listed in result.json\n",

@@ -29,10 +29,10 @@ fn solver(s: &SolverOptions) -> Value {
            "max_trials": s.max_trials})
 }
 
-/// A body's agreement with its scan, in millimetres and fractions.
-fn agreement(a: &ScanAgreement) -> Value {
+/// A body's agreement with its scan, in millimetres and fractions, and whether it meets `limits`.
+fn agreement(a: &ScanAgreement, limits: &AgreementLimits) -> Value {
     json!({"median_distance_mm": a.median_distance * 1e3, "scan_coverage": a.scan_coverage,
-           "body_coverage": a.body_coverage})
+           "body_coverage": a.body_coverage, "meets_acceptance": a.check(limits, "").is_ok()})
 }
 
 /// Acceptance limits, in millimetres and a fraction.
@@ -102,7 +102,7 @@ fn frame(model: &BodyModel, r: &SequenceResult, f: &FrameResult) -> Value {
         v["tracking"] = json!({
             "energies": energies(&t.energies),
             "inside_fraction": t.inside_fraction,
-            "agreement": t.agreement.as_ref().map(agreement),
+            "agreement": t.agreement.as_ref().map(|a| agreement(a, &r.options.tracking.acceptance)),
             "iterations": t.iterations,
             "seconds": t.seconds,
         });
@@ -245,7 +245,7 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
             "shape_prior": r.fusion_shape.shape_prior,
             "beta_held": r.fusion_shape.beta_held,
             "leg_skin_fraction": r.fusion_shape.leg_skin_fraction,
-            "agreement": agreement(&r.fusion_shape.agreement),
+            "agreement": agreement(&r.fusion_shape.agreement, &o.fusion.acceptance),
         },
         "fusion_scan": {
             "file": "fusion_scan.ply",
