@@ -119,8 +119,8 @@ fn all_cloth_is_accurate_too() {
     // No skin anywhere: Eq. 7 fits beta, as in the paper.
     assert!(!r.fusion_shape.beta_held);
     assert_eq!(r.fusion_shape.leg_skin_fraction, 0.0);
-    let s = score(model, &r, truth());
-    let fusion = fusion_posed_mm(model, &r, truth());
+    let s = score(model, r, truth());
+    let fusion = fusion_posed_mm(model, r, truth());
     eprintln!(
         "all-cloth: detailed {:.2} mm, fusion posed {:.2}, canonical {:.2}",
         s.detailed_mm, fusion, s.fusion_mm

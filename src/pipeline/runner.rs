@@ -329,7 +329,7 @@ pub fn fit_sequence_with(
     // Tracking (Eq. 8), independent frames.
     let stage = PipelineStage::Tracking;
     // A frame whose tracking fails gets the reason, and its fallback body when it was measured.
-    let tracked: Vec<Result<TrackedFrame, (String, Option<TrackedFrame>)>> =
+    let tracked: Vec<Result<TrackedFrame, (String, Option<Box<TrackedFrame>>)>> =
         rec.stage(stage, aligned.len(), &mut timings.tracking, |rec| {
             for_each_frame(aligned.len(), rec, |j, sink| {
                 let k = aligned[j];
@@ -365,7 +365,7 @@ pub fn fit_sequence_with(
                     }
                     Ok(Tracking::Replaced(fallback, why)) => {
                         let _ = relay.warn(format!("{name}: tracking failed ({why}); {instead}"));
-                        return Err((why, Some(fallback)));
+                        return Err((why, Some(Box::new(fallback))));
                     }
                     Err(e) => {
                         warn_failed(&mut relay, name, "tracking", &e, instead);
@@ -412,7 +412,8 @@ pub fn fit_sequence_with(
                         result.status = FrameStatus::TrackingFailed(why);
                         let pose = fallback_pose(&result.model_only, &a);
                         result.tracking = Some(
-                            fallback.unwrap_or_else(|| fallback_body(model, pose, &fusion_shape)),
+                            fallback
+                                .map_or_else(|| fallback_body(model, pose, &fusion_shape), |b| *b),
                         );
                     }
                 }
