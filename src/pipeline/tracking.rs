@@ -36,7 +36,7 @@ pub struct TrackedFrame {
     pub inside_fraction: f64,
     /// How well the posed body explains the frame's scan
     /// ([`TrackingOptions::check_points`](super::TrackingOptions) spatially even points);
-    /// `None` for a fallback body, which was not tracked.
+    /// `None` only for the fallback body of a frame whose tracking ended in an error.
     pub agreement: Option<ScanAgreement>,
     /// Solver iterations over all steps.
     pub iterations: usize,
@@ -125,7 +125,7 @@ pub fn track_frame(
     let theirs = measure(&fallback.posed, None)?;
     fallback.agreement = Some(theirs);
     let medians = format!(
-        "median {:.1} mm against the fusion shape's {:.1} in its model-only pose",
+        "median {:.1} mm against the fallback's {:.1}",
         agreement.median_distance * 1e3,
         theirs.median_distance * 1e3
     );
