@@ -5,7 +5,7 @@
 //! well it covers the points).
 
 use super::error::FitError;
-use super::scan::quantile;
+use super::scan::{quantile, FitScan};
 use crate::geometry::{SurfaceIndex, TriMesh, VertexIndex};
 use glam::DVec3;
 
@@ -117,6 +117,20 @@ impl ScanAgreement {
             scan_coverage,
             body_coverage,
         })
+    }
+
+    /// [`ScanAgreement::measure_with`] on about `count` spatially even points of `scan`
+    /// ([`FitScan::subsample`]), the usual way a fit's body is judged against its scan.
+    pub fn measure_subsample(
+        body: Option<&SurfaceIndex>,
+        vertices: &[DVec3],
+        triangles: &[[u32; 3]],
+        scan: &FitScan,
+        count: usize,
+        near: f64,
+    ) -> Result<Self, FitError> {
+        let points = scan.subsample(count);
+        Self::measure_with(body, vertices, triangles, points.points(), near)
     }
 
     /// `Ok` when the limits are met, else the reason in words (`what` names the body).

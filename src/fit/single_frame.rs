@@ -282,11 +282,12 @@ pub fn fit_from_state(
     } else {
         0.0
     };
-    let agreement = ScanAgreement::measure_with(
+    let agreement = ScanAgreement::measure_subsample(
         ws.data.surface(),
         &ws.data.posed.vertices,
         &model.data().triangles,
-        scan.subsample(options.acceptance_points).points(),
+        &scan,
+        options.acceptance_points,
         options.acceptance.near,
     )?;
     agreement

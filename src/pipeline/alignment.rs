@@ -281,10 +281,10 @@ fn from_previous(
         Restart::WhenPoor(limits) => {
             let posed =
                 PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
-            agreement(
-                model,
-                &posed,
+            ScanAgreement::measure_subsample(
                 ws.data.surface(),
+                &posed,
+                &model.data().triangles,
                 scan,
                 o.check_points,
                 limits.near,
@@ -593,7 +593,8 @@ fn accept(
     } = fit;
     let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
     let check = options.alignment.check_points;
-    let median = agreement(model, &posed, body, scan, check, 0.03)
+    let triangles = &model.data().triangles;
+    let median = ScanAgreement::measure_subsample(body, &posed, triangles, scan, check, 0.03)
         .map_err(|e| e.to_string())?
         .median_distance;
     if !(median <= options.alignment.max_median_distance) {
@@ -619,25 +620,6 @@ fn accept(
         footwear,
         feet_gap,
     })
-}
-
-/// How well the posed body explains about `count` evenly spread scan points (coverage within
-/// `near` metres); `body` is the last data pass's surface, queried when it is this body.
-fn agreement(
-    model: &BodyModel,
-    posed: &[DVec3],
-    body: Option<&SurfaceIndex>,
-    scan: &FitScan,
-    count: usize,
-    near: f64,
-) -> Result<ScanAgreement, FitError> {
-    ScanAgreement::measure_with(
-        body,
-        posed,
-        &model.data().triangles,
-        scan.subsample(count).points(),
-        near,
-    )
 }
 
 #[cfg(test)]

@@ -75,13 +75,8 @@ pub fn fusion_agreement(
     surface: Option<&SurfaceIndex>,
     near: f64,
 ) -> Result<ScanAgreement, FitError> {
-    ScanAgreement::measure_with(
-        surface,
-        vertices,
-        &model.data().triangles,
-        scan.subsample(AGREEMENT_POINTS).points(),
-        near,
-    )
+    let triangles = &model.data().triangles;
+    ScanAgreement::measure_subsample(surface, vertices, triangles, scan, AGREEMENT_POINTS, near)
 }
 
 /// The weight of Eq. 7's shape prior when the fusion scan has skin points

@@ -328,11 +328,13 @@ pub fn fit_sequence_with(
 
     // Tracking (Eq. 8), independent frames.
     let stage = PipelineStage::Tracking;
-    // A frame whose tracking fails gets the reason, and its fallback body when it was measured.
-    let tracked: Vec<Result<TrackedFrame, (String, Option<Box<TrackedFrame>>)>> =
+    // Each frame's status and body: the tracked one, or the fallback where tracking failed.
+    let tracked: Vec<(FrameStatus, TrackedFrame)> =
         rec.stage(stage, aligned.len(), &mut timings.tracking, |rec| {
             for_each_frame(aligned.len(), rec, |j, sink| {
                 let k = aligned[j];
+                let fallback_pose = fallback_pose(&poses[j], aligned_state(k));
+                let fallback = || fallback_body(model, fallback_pose, &fusion_shape);
                 if sink(PipelineEvent::FrameStarted {
                     stage: PipelineStage::Tracking,
                     frame: k,
@@ -340,7 +342,7 @@ pub fn fit_sequence_with(
                 })
                 .is_break()
                 {
-                    return Err(("cancelled".into(), None));
+                    return (FrameStatus::TrackingFailed("cancelled".into()), fallback());
                 }
                 let mut relay = FitRelay::new(PipelineStage::Tracking, Some(k), sink);
                 let pose = &unposing_poses[j];
@@ -350,7 +352,7 @@ pub fn fit_sequence_with(
                     model,
                     &labelled[j],
                     pose,
-                    fallback_pose(&poses[j], aligned_state(k)),
+                    fallback_pose,
                     &fusion_shape,
                     options,
                     &mut relay,
@@ -363,13 +365,13 @@ pub fn fit_sequence_with(
                         ));
                         t
                     }
-                    Ok(Tracking::Replaced(fallback, why)) => {
+                    Ok(Tracking::Replaced(measured, why)) => {
                         let _ = relay.warn(format!("{name}: tracking failed ({why}); {instead}"));
-                        return Err((why, Some(Box::new(fallback))));
+                        return (FrameStatus::TrackingFailed(why), measured);
                     }
                     Err(e) => {
                         warn_failed(&mut relay, name, "tracking", &e, instead);
-                        return Err((e.to_string(), None));
+                        return (FrameStatus::TrackingFailed(e.to_string()), fallback());
                     }
                 };
                 let _ = relay.send(PipelineEvent::FrameFinished {
@@ -378,7 +380,7 @@ pub fn fit_sequence_with(
                     energies: t.energies,
                     seconds: t.seconds,
                 });
-                Ok(t)
+                (FrameStatus::Fitted, t)
             })
         })?;
 
@@ -406,17 +408,9 @@ pub fn fit_sequence_with(
                 let labels = label_sets.next().expect("one label set per aligned frame");
                 result.model_only = model_only.next().expect("one pose per aligned frame");
                 result.skin_points = labels.iter().filter(|&&l| l == PointLabel::Skin).count();
-                match tracked.next().expect("one tracking per aligned frame") {
-                    Ok(t) => result.tracking = Some(t),
-                    Err((why, fallback)) => {
-                        result.status = FrameStatus::TrackingFailed(why);
-                        let pose = fallback_pose(&result.model_only, &a);
-                        result.tracking = Some(
-                            fallback
-                                .map_or_else(|| fallback_body(model, pose, &fusion_shape), |b| *b),
-                        );
-                    }
-                }
+                let (status, body) = tracked.next().expect("one tracking per aligned frame");
+                result.status = status;
+                result.tracking = Some(body);
                 result.alignment = Some(a);
             }
         }

@@ -103,10 +103,9 @@ pub fn track_frame(
     };
     let end = steps.run(model, &mut scan, &mut state, &mut ws, relay, |_, _| Ok(()))?;
     let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
-    let even = scan.subsample(o.check_points);
+    let (triangles, count, near) = (&model.data().triangles, o.check_points, o.acceptance.near);
     let measure = |body: &[DVec3], surface| {
-        let triangles = &model.data().triangles;
-        ScanAgreement::measure_with(surface, body, triangles, even.points(), o.acceptance.near)
+        ScanAgreement::measure_subsample(surface, body, triangles, &scan, count, near)
     };
     let agreement = measure(&posed, ws.data.surface())?;
     let tracked = TrackedFrame {
