@@ -9,7 +9,7 @@
 //!
 //! `cargo bench --bench accuracy -- [--quick] [--outfits a,b] [--motions a,b] [--frames N]
 //! [--points P] [--threads N] [--seed S] [--no-single] [--no-colour] [--no-all-cloth] [--keep-floor]
-//! [--footwear auto|shoes|barefoot] [--restart never|poor|always] [--no-recovery] [--pose-guard off|all-cloth|always] [--pose-guard-weight W]
+//! [--footwear auto|shoes|barefoot] [--restart never|poor|always] [--no-recovery] [--no-pose-restart] [--pose-guard off|all-cloth|always] [--pose-guard-weight W]
 //! [--pose-guard-slack METRES] [--alignment-rounds N]
 //! [--restart-facings N] [--model-only-points N] [--model-only-iterations N]
 //! [--shape-inertia W] [--fusion-fit W] [--poses-fit W] [--fusion-shape-prior W]
@@ -22,7 +22,8 @@
 //! from the automatic initialisation (`AlignmentOptions::restart`; default `always`; `poor`:
 //! only when the start from the previous pose leaves under 95 % within 30 mm or a median over
 //! 6 mm). `--no-recovery`: no pose-only start after a large pose change
-//! (`AlignmentOptions::recovery`). `--pose-guard`: where the pose steps are kept on the scan (`PipelineOptions::pose_guard`;
+//! (`AlignmentOptions::recovery`). `--no-pose-restart`: the model-only poses fitted from the
+//! alignment alone (`PoseOptions::restart`). `--pose-guard`: where the pose steps are kept on the scan (`PipelineOptions::pose_guard`;
 //! default `all-cloth`: in steps without skin points). The table goes to stdout, the JSON to
 //! `$CARGO_TARGET_DIR/accuracy.json` (or `target/`).
 
@@ -59,6 +60,7 @@ struct Args {
     footwear: Footwear,
     restart: Option<String>,
     recovery: bool,
+    pose_restart: bool,
     pose_guard: Option<String>,
     pose_guard_weight: Option<f64>,
     pose_guard_slack: Option<f64>,
@@ -92,6 +94,7 @@ fn parse_args() -> Args {
         footwear: Footwear::Auto,
         restart: None,
         recovery: true,
+        pose_restart: true,
         pose_guard: None,
         pose_guard_weight: None,
         pose_guard_slack: None,
@@ -133,6 +136,7 @@ fn parse_args() -> Args {
             "--footwear" => a.footwear = value().parse().unwrap_or_else(|e| panic!("{e}")),
             "--restart" => a.restart = Some(value()),
             "--no-recovery" => a.recovery = false,
+            "--no-pose-restart" => a.pose_restart = false,
             "--pose-guard" => a.pose_guard = Some(value()),
             "--pose-guard-weight" => a.pose_guard_weight = Some(value().parse().expect("W")),
             "--pose-guard-slack" => a.pose_guard_slack = Some(value().parse().expect("metres")),
@@ -270,6 +274,7 @@ fn run_pipeline(
         }
         Some(other) => panic!("--restart never|poor|always, not {other}"),
     }
+    options.poses.restart = args.pose_restart;
     if !args.recovery {
         options.alignment.recovery = None;
     }
@@ -388,7 +393,7 @@ fn main() {
     let report = json!({
         "benchmark": "bodyfuse accuracy (synthetic sequences, paper section 6.2 metric)",
         "frames": args.frames, "points": args.points, "threads": args.threads, "seed": args.seed,
-        "keep_floor": args.keep_floor, "colour": args.colour, "all_cloth": args.all_cloth, "footwear": args.footwear.name(), "restart": args.restart, "recovery": args.recovery,
+        "keep_floor": args.keep_floor, "colour": args.colour, "all_cloth": args.all_cloth, "footwear": args.footwear.name(), "restart": args.restart, "recovery": args.recovery, "pose_restart": args.pose_restart,
         "pose_guard": args.pose_guard,
         "pose_guard_weight": args.pose_guard_weight, "pose_guard_slack": args.pose_guard_slack,
         "alignment_rounds": args.alignment_rounds, "restart_facings": args.restart_facings,

@@ -78,6 +78,7 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
         "3",
         "--fusion-beta",
         "poses",
+        "--no-pose-restart",
     ]);
     assert!(ok, "{err}");
     for f in [
@@ -178,6 +179,16 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
         assert_eq!(limits["near_mm"], 50.0, "{limits}");
     }
     assert_eq!(p["tracking"]["check_points"], 3000, "{p}");
+    // The model-only poses were fitted from the alignments alone, as asked.
+    assert_eq!(p["poses"]["restart"], false, "{p}");
+    assert_eq!(json["poses"]["alignments_astray"], false, "{json}");
+    let model_only = &fitted["model_only"];
+    assert!(model_only["energy_from_alignment"].is_f64(), "{model_only}");
+    assert!(
+        model_only["energy_from_initialisation"].is_null(),
+        "{model_only}"
+    );
+    assert_eq!(model_only["restarted"], false, "{model_only}");
     let glb = std::fs::read(out.join("result.glb")).unwrap();
     assert_eq!(&glb[..4], b"glTF");
     let (ok, err) = run(&["fit", &s(&dir.path().join("nothing")), "-o", &s(&out)]);

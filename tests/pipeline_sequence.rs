@@ -70,6 +70,9 @@ fn colour_segmentation_gives_accurate_detailed_bodies() {
     );
     assert!(r.fusion_shape.beta_held);
     assert!(r.frames.iter().all(|f| f.status == FrameStatus::Fitted));
+    // The alignments follow the body under the t-shirt and trousers.
+    assert!(!r.alignments_astray);
+    assert!(r.frames.iter().all(|f| f.pose_energies.is_some()));
     // The t-shirt outfit's shoes are found on the first frame and kept for the sequence.
     assert_eq!(r.options.footwear, Footwear::Shoes);
     let gap = r.frames[0].alignment.as_ref().unwrap().feet_gap;
@@ -155,6 +158,41 @@ fn the_same_input_gives_the_same_result() {
 /// from 42 to 94 degrees. The model-only fits from the previous pose and from the automatic
 /// initialisation both end in a wrong body whose shape leaves the shape space; the recovery
 /// (the pose alone, the shape held) finds the squat.
+/// Under a wide skirt the all-skin alignments fill the skirt with the legs, and a model-only fit
+/// started from them stays there. Fitted from the automatic initialisation too, most frames end
+/// far lower: the alignments are astray, Eq. 7 holds beta, and the bodies are better for it.
+#[test]
+fn alignments_that_fill_a_skirt_are_found_astray() {
+    let model = default_model();
+    let truth = synthetic(model, "skirt", "shoulders_mill", 3, POINTS, 7);
+    let fit = |restart| {
+        let mut options = PipelineOptions::default();
+        options.poses.restart = restart;
+        fit_sequence(model, truth.sequence(), &options, &mut NoPipelineProgress).unwrap()
+    };
+    let (restarted, plain) = (fit(true), fit(false));
+    assert!(restarted.alignments_astray);
+    assert!(restarted.fusion_shape.beta_held);
+    let energies: Vec<_> = restarted
+        .frames
+        .iter()
+        .map(|f| f.pose_energies.unwrap())
+        .collect();
+    assert!(energies.iter().any(|e| e.restarted()), "{energies:?}");
+    // Without the restart nothing tells, and the skirt's legs show skin: beta is fitted.
+    assert!(!plain.alignments_astray && !plain.fusion_shape.beta_held);
+    assert!(plain.frames.iter().all(|f| f
+        .pose_energies
+        .is_some_and(|e| e.from_initialisation.is_none())));
+    let with = score(model, &restarted, &truth).detailed_mm;
+    let without = score(model, &plain, &truth).detailed_mm;
+    eprintln!("skirt: detailed {with:.2} mm, without the poses' restart {without:.2} mm");
+    assert!(
+        with < 0.9 * without,
+        "{with:.2} mm against {without:.2} mm without"
+    );
+}
+
 /// The sparse deep squat: soccer / A-T-U-squat, female-petite, 12 frames (frame 8 is the squat,
 /// reached from frame 7's hips at 42 degrees).
 fn sparse_squat(points: usize) -> SynthConfig {

@@ -95,6 +95,7 @@ pub fn run(args: &DemoArgs) -> Result<(), String> {
         fusion_shape_prior: None,
         fusion_skin_consistency: None,
         fusion_beta: bodyfuse::pipeline::FusionBeta::Auto,
+        no_pose_restart: false,
         tracking_coupling: None,
         threads: args.threads,
         json: false,

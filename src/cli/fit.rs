@@ -87,9 +87,15 @@ pub struct FitArgs {
     /// Where the fusion shape's beta comes from: fitted (Eq. 7 fits it, as in the paper), poses
     /// (it stays the per-frame fits' typical shape, whose legs bend in every frame; Eq. 7 fits the
     /// detailed template alone) or auto (poses where the scans show skin but the legs none, as
-    /// in long trousers; else fitted).
+    /// in long trousers, or where the alignments do not follow the body, as under a wide skirt;
+    /// else fitted).
     #[arg(long, default_value = "auto")]
     pub fusion_beta: FusionBeta,
+    /// Fit each frame's model-only pose from its cloth alignment only (by default it is also
+    /// fitted from the automatic initialisation, and a clearly lower energy wins; where that
+    /// start wins by far on most frames, as under a wide skirt, `--fusion-beta auto` holds beta).
+    #[arg(long)]
+    pub no_pose_restart: bool,
     /// lambda_cpl of the tracking (Eq. 8) as a multiple of the coupling weight: how firmly each
     /// frame's detailed body holds to the fusion shape (default 1).
     #[arg(long)]
@@ -323,6 +329,7 @@ pub fn options(args: &FitArgs) -> Result<PipelineOptions, String> {
         o.fusion.skin_consistency = mm * 1e-3;
     }
     o.fusion.beta = args.fusion_beta;
+    o.poses.restart = !args.no_pose_restart;
     if let Some(w) = args.tracking_coupling {
         o.tracking.coupling_scale = w;
     }

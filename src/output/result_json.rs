@@ -127,6 +127,11 @@ fn frame(model: &BodyModel, r: &SequenceResult, f: &FrameResult) -> Value {
         let (theta, translation) = pose(&m.pose);
         v["model_only"] = json!({"beta": m.beta, "pose": theta, "translation": translation});
     }
+    if let Some(e) = &f.pose_energies {
+        v["model_only"]["energy_from_alignment"] = json!(e.from_alignment);
+        v["model_only"]["energy_from_initialisation"] = json!(e.from_initialisation);
+        v["model_only"]["restarted"] = json!(e.restarted());
+    }
     v
 }
 
@@ -183,6 +188,7 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
             "shape_inertia": o.alignment.shape_inertia,
         },
         "poses": {"points": o.poses.points, "solver": solver(&o.poses.solver),
+                  "restart": o.poses.restart,
                   "fit_weight": {"with_skin": o.poses.fit_weight_for(true, w.fit),
                                  "without_skin": o.poses.fit_weight_for(false, w.fit)}},
         "pose_guard": {"weight": o.pose_guard.weight, "slack_mm": o.pose_guard.slack * 1e3,
@@ -234,6 +240,7 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
         },
         "translation_units": "m",
         "segmentation": {"mode": r.segmentation_mode, "skin_fraction": r.skin_fraction},
+        "poses": {"alignments_astray": r.alignments_astray},
         "beta": r.fusion_shape.beta,
         "unposing_beta": r.unposing_beta,
         "fusion_shape": {

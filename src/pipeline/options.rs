@@ -323,7 +323,8 @@ pub const LEG_SKIN_FOR_FITTED_BETA: f64 = 0.05;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum FusionBeta {
     /// `Poses` where the scans show skin but the legs (almost) none
-    /// ([`LEG_SKIN_FOR_FITTED_BETA`]), else `Fitted`.
+    /// ([`LEG_SKIN_FOR_FITTED_BETA`]) or where the alignments are astray
+    /// ([`FusionBeta::given_alignments`]), else `Fitted`.
     #[default]
     Auto,
     /// Eq. 7 as written: beta is fitted with T_Fu.
@@ -341,6 +342,17 @@ impl FusionBeta {
             Self::Auto => "auto",
             Self::Fitted => "fitted",
             Self::Poses => "poses",
+        }
+    }
+
+    /// `Poses` in place of `Auto` where the cloth alignments do not follow the body
+    /// ([`super::poses::alignments_astray`]): their union then holds the cloth's shape, not the
+    /// body's (a skirt filled with the legs), and a beta fitted to it runs out of the shape
+    /// space. Not in the paper.
+    pub fn given_alignments(self, astray: bool) -> Self {
+        match self {
+            Self::Auto if astray => Self::Poses,
+            other => other,
         }
     }
 
@@ -381,6 +393,10 @@ pub struct PoseOptions {
     pub solver: SolverOptions,
     /// lambda_fit of these fits (`None`, the default: [`PoseOptions::fit_weight_for`]).
     pub fit_weight: Option<f64>,
+    /// Also fit each frame with skin points from the automatic initialisation on its labelled
+    /// scan and keep a clearly lower energy (on by default; not in the paper). Where that start wins by far on most
+    /// frames, [`FusionBeta::Auto`] holds beta ([`super::poses::alignments_astray`]).
+    pub restart: bool,
 }
 
 impl PoseOptions {
@@ -411,6 +427,7 @@ impl Default for PoseOptions {
                 ..SolverOptions::default()
             },
             fit_weight: None,
+            restart: true,
         }
     }
 }
@@ -623,6 +640,12 @@ mod tests {
         assert!(!auto.holds(false, 0.0), "all cloth: fitted");
         assert!(FusionBeta::Poses.holds(false, 1.0));
         assert!(!FusionBeta::Fitted.holds(true, 0.0));
+        assert_eq!(auto.given_alignments(true), FusionBeta::Poses);
+        assert_eq!(auto.given_alignments(false), auto);
+        assert_eq!(
+            FusionBeta::Fitted.given_alignments(true),
+            FusionBeta::Fitted
+        );
         assert_eq!(FusionOptions::default().beta, FusionBeta::Auto);
         for b in [FusionBeta::Auto, FusionBeta::Fitted, FusionBeta::Poses] {
             assert_eq!(b.name().parse::<FusionBeta>(), Ok(b));

@@ -8,6 +8,7 @@ use super::fusion_scan::FusionScan;
 use super::fusion_shape::FusionShape;
 use super::input::RejectedFile;
 use super::options::PipelineOptions;
+use super::poses::PoseEnergies;
 use super::tracking::TrackedFrame;
 use crate::fit::FitState;
 use crate::io::convention::Convention;
@@ -47,6 +48,9 @@ pub struct FrameResult {
     pub alignment: Option<FrameAlignment>,
     /// The model-only body (beta, theta, translation) whose pose unposed the alignment.
     pub model_only: Option<FitState>,
+    /// The final energies of its model-only fits from the alignment and from the automatic
+    /// initialisation (absent when skipped, or when the fit failed).
+    pub pose_energies: Option<PoseEnergies>,
     /// The tracked detailed body (absent when skipped).
     pub tracking: Option<TrackedFrame>,
 }
@@ -109,6 +113,9 @@ pub struct SequenceResult {
     pub fusion_scan: FusionScan,
     /// The fusion shape T_Fu and beta.
     pub fusion_shape: FusionShape,
+    /// Whether most frames' cloth alignments led their model-only fits astray
+    /// ([`super::poses::alignments_astray`]); `FusionBeta::Auto` then held beta.
+    pub alignments_astray: bool,
     /// The shape the alignments were unposed with (the mean model-only beta).
     pub unposing_beta: Vec<f64>,
     /// Seconds per stage.

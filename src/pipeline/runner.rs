@@ -12,7 +12,7 @@ use super::input::{prepare_input, ScanSequence};
 use super::labelled_frame::LabelledFrame;
 use super::options::{FusionBeta, PipelineOptions};
 use super::parallel::{for_each_frame, worker_threads};
-use super::poses::{body_pose, mean_beta, typical_beta};
+use super::poses::{alignments_astray, body_pose, mean_beta, typical_beta, PoseEnergies};
 use super::progress::{FitRelay, PipelineEvent, PipelineProgress, PipelineStage};
 use super::result::{FrameResult, FrameStatus, SequenceResult, StageTimings};
 use super::segmentation::{default_segmenter, AllCloth, SegmentFrame, Segmenter};
@@ -224,12 +224,12 @@ pub fn fit_sequence_with(
         .collect();
 
     // Model-only poses (section 4.1's objective with the labels), independent frames.
-    let (poses, mut unposing_poses, unposing_beta, poses_shape) = rec.stage(
+    let (poses, mut unposing_poses, unposing_beta, poses_shape, starts) = rec.stage(
         PipelineStage::Poses,
         aligned.len(),
         &mut timings.poses,
         |rec| {
-            let poses: Vec<Option<FitState>> = for_each_frame(aligned.len(), rec, |j, sink| {
+            let fits = for_each_frame(aligned.len(), rec, |j, sink| {
                 let k = aligned[j];
                 let mut relay = FitRelay::new(PipelineStage::Poses, Some(k), sink);
                 body_pose(model, &labelled[j], options, &mut relay)
@@ -245,6 +245,29 @@ pub fn fit_sequence_with(
                     })
                     .ok()
             })?;
+            let energies: Vec<Option<PoseEnergies>> = fits
+                .iter()
+                .map(|p| p.as_ref().map(|p| p.energies))
+                .collect();
+            let astray = alignments_astray(&energies);
+            if astray {
+                rec.send(PipelineEvent::Note {
+                    stage: PipelineStage::Poses,
+                    frame: None,
+                    text: format!(
+                        "the fits from the automatic initialisation beat those from the cloth \
+                         alignments by far on most frames: the alignments do not follow the body \
+                         (wide clothing?){}",
+                        if options.fusion.beta == FusionBeta::Auto {
+                            "; the fusion shape holds beta at the per-frame fits' typical shape"
+                        } else {
+                            ""
+                        }
+                    ),
+                })?;
+            }
+            let poses: Vec<Option<FitState>> =
+                fits.into_iter().map(|p| p.map(|p| p.state)).collect();
             let unposing_states: Vec<&FitState> = poses
                 .iter()
                 .zip(&aligned)
@@ -254,7 +277,8 @@ pub fn fit_sequence_with(
             let poses_shape = typical_beta(model, &unposing_states);
             let unposing_poses: Vec<Pose> =
                 unposing_states.iter().map(|s| s.pose.clone()).collect();
-            Ok((poses, unposing_poses, unposing_beta, poses_shape))
+            let starts = PoseStarts { energies, astray };
+            Ok((poses, unposing_poses, unposing_beta, poses_shape, starts))
         },
     )?;
 
@@ -287,8 +311,10 @@ pub fn fit_sequence_with(
     // Fusion shape (Eq. 7).
     let stage = PipelineStage::FusionShape;
     let (fusion_shape, unposing_beta) = rec.stage(stage, 1, &mut timings.fusion_shape, |rec| {
+        let mut fusion_options = options.clone();
+        fusion_options.fusion.beta = options.fusion.beta.given_alignments(starts.astray);
         let solve = |scan: &FusionScan, beta: &[f64], rec: &mut Recorder| {
-            solve_fusion(model, scan, beta, &poses_shape, options, rec)
+            solve_fusion(model, scan, beta, &poses_shape, &fusion_options, rec)
         };
         let mut fusion_shape = solve(&fusion_scan, &unposing_beta, rec)?;
         let mut unposing_beta = unposing_beta;
@@ -387,6 +413,7 @@ pub fn fit_sequence_with(
     // Assemble.
     let mut tracked = tracked.into_iter();
     let mut model_only = poses.into_iter();
+    let mut pose_energies = starts.energies.into_iter();
     let mut label_sets = labels.points.iter();
     let mut out_frames = Vec::with_capacity(n);
     for (f, a) in input.frames.iter().zip(alignments) {
@@ -400,6 +427,7 @@ pub fn fit_sequence_with(
             status: FrameStatus::Fitted,
             alignment: None,
             model_only: None,
+            pose_energies: None,
             tracking: None,
         };
         match a {
@@ -407,6 +435,7 @@ pub fn fit_sequence_with(
             Ok(a) => {
                 let labels = label_sets.next().expect("one label set per aligned frame");
                 result.model_only = model_only.next().expect("one pose per aligned frame");
+                result.pose_energies = pose_energies.next().expect("one per aligned frame");
                 result.skin_points = labels.iter().filter(|&&l| l == PointLabel::Skin).count();
                 let (status, body) = tracked.next().expect("one tracking per aligned frame");
                 result.status = status;
@@ -429,12 +458,19 @@ pub fn fit_sequence_with(
         skin_fraction: labels.skin_fraction(),
         fusion_scan,
         fusion_shape,
+        alignments_astray: starts.astray,
         unposing_beta,
         timings,
         threads: worker_threads(),
         options: options.clone(),
         warnings: rec.warnings,
     })
+}
+
+/// The poses stage's two starts per aligned frame, and whether most alignments were astray.
+struct PoseStarts {
+    energies: Vec<Option<PoseEnergies>>,
+    astray: bool,
 }
 
 /// What the fusion scan (section 4.2) is made of, whatever poses and shape unpose it.
