@@ -16,8 +16,8 @@ use super::options::PipelineOptions;
 use super::progress::FitRelay;
 use crate::fit::scan::median;
 use crate::fit::{
-    initialise, minimize, FitError, FitStage, FitState, FreeVariables, InitOptions, Objective,
-    Problem, Workspace,
+    facing_yaw, initialise, minimize, FitError, FitStage, FitState, FreeVariables, InitOptions,
+    Objective, Problem, Workspace,
 };
 use crate::model::BodyModel;
 
@@ -130,7 +130,14 @@ pub fn body_pose(
     }
     // The same problem from a start that owes nothing to the alignment; a failed
     // initialisation leaves the alignment's fit standing.
-    match initialise(model, &scan, &InitOptions::default(), &mut ws, relay) {
+    // Facing is not what an alignment loses under cloth: the alignment's own, as its restart
+    // does (`AlignmentOptions::restart_facings`).
+    let init = InitOptions {
+        yaw_hypotheses: options.alignment.restart_facings.max(1),
+        yaw_offset: facing_yaw(&frame.alignment.state),
+        ..InitOptions::default()
+    };
+    match initialise(model, &scan, &init, &mut ws, relay) {
         Ok((mut fresh, _)) => {
             let energy = minimize(&problem, &mut fresh, &o.solver, &mut ws, relay)?
                 .energies
