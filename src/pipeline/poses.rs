@@ -27,7 +27,8 @@ pub const POSE_STEP: FitStage = FitStage::Custom("body pose");
 /// The fit from the automatic initialisation replaces the one from the alignment only when its
 /// final energy is below this fraction of the other's. Near-equal minima differ in the pose
 /// alone, and the alignment's start carries the sequence's continuity: taking every slightly
-/// lower one made the all-cloth squat (12 x 40k, soccer) 2.96 -> 3.23 mm.
+/// lower one made the all-cloth squat (12 x 40k, soccer; when the restart ran all cloth too)
+/// 2.96 -> 3.23 mm.
 pub const RESTART_GAIN: f64 = 0.8;
 
 /// A frame's alignment is astray when the fit from the automatic initialisation ends with less
