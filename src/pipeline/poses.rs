@@ -33,7 +33,7 @@ pub const RESTART_GAIN: f64 = 0.8;
 
 /// A frame's alignment is astray when the fit from the automatic initialisation ends with less
 /// than 1 / `ALIGNMENT_ASTRAY_FACTOR` of the energy of the fit from the alignment. Under a wide
-/// skirt (12 x 40k, shoulders mill, colour) it ended 1.8-37 times lower on the 11 frames it
+/// skirt (12 x 40k, shoulders mill, colour, four facings) it ended 1.8-37 times lower on the 11 frames it
 /// initialised, over 4 times on 8; on six t-shirt and soccer sequences (72 frames) at most 2.4
 /// times lower, and within 2 % on all but three.
 pub const ALIGNMENT_ASTRAY_FACTOR: f64 = 4.0;
@@ -84,7 +84,8 @@ pub fn alignments_astray(frames: &[Option<PoseEnergies>]) -> bool {
 }
 
 /// One frame's model-only body: beta, theta, translation (no free-form template), fitted from
-/// the alignment and, with [`super::options::PoseOptions::restart`], from the automatic initialisation too.
+/// the alignment and, with [`super::options::PoseOptions::restart`], from the automatic
+/// initialisation too.
 pub fn body_pose(
     model: &BodyModel,
     frame: &LabelledFrame,
@@ -129,10 +130,9 @@ pub fn body_pose(
     if !o.restart || scan.skin_count() == 0 {
         return Ok(pose);
     }
-    // The same problem from a start that owes nothing to the alignment; a failed
-    // initialisation leaves the alignment's fit standing.
-    // Facing is not what an alignment loses under cloth: the alignment's own, as its restart
-    // does (`AlignmentOptions::restart_facings`).
+    // The same problem from a start that owes nothing to the alignment but its facing (not what
+    // an alignment loses under cloth; `AlignmentOptions::restart_facings`, as its own restart).
+    // A failed initialisation leaves the alignment's fit standing.
     let init = InitOptions {
         yaw_hypotheses: options.alignment.restart_facings.max(1),
         yaw_offset: facing_yaw(&frame.alignment.state),
