@@ -394,8 +394,9 @@ pub struct PoseOptions {
     /// lambda_fit of these fits (`None`, the default: [`PoseOptions::fit_weight_for`]).
     pub fit_weight: Option<f64>,
     /// Also fit each frame with skin points from the automatic initialisation on its labelled
-    /// scan and keep a clearly lower energy (on by default; not in the paper). Where that start wins by far on most
-    /// frames, [`FusionBeta::Auto`] holds beta ([`super::poses::alignments_astray`]).
+    /// scan and keep a clearly lower energy (on by default; not in the paper). Where that start
+    /// wins by far on most frames, [`FusionBeta::Auto`] holds beta
+    /// ([`super::poses::alignments_astray`]).
     pub restart: bool,
 }
 

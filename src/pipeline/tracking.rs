@@ -103,9 +103,11 @@ pub fn track_frame(
     };
     let end = steps.run(model, &mut scan, &mut state, &mut ws, relay, |_, _| Ok(()))?;
     let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
-    let (triangles, count, near) = (&model.data().triangles, o.check_points, o.acceptance.near);
+    // One set of spatially even points judges both the tracked body and the fallback.
+    let even = scan.subsample(o.check_points);
+    let (triangles, near) = (&model.data().triangles, o.acceptance.near);
     let measure = |body: &[DVec3], surface| {
-        ScanAgreement::measure_subsample(surface, body, triangles, &scan, count, near)
+        ScanAgreement::measure_with(surface, body, triangles, even.points(), near)
     };
     let agreement = measure(&posed, ws.data.surface())?;
     let tracked = TrackedFrame {
