@@ -3,6 +3,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use bodyfuse::io::ply::{read_ply, write_ply_to_vec, Format};
+use bodyfuse::pipeline::poses::NEIGHBOUR_ROUNDS;
 use std::path::Path;
 use std::process::Command;
 
@@ -189,6 +190,14 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
         "{model_only}"
     );
     assert_eq!(model_only["restarted"], false, "{model_only}");
+    assert!(
+        model_only["energy_from_neighbour"].is_null(),
+        "{model_only}"
+    );
+    assert_eq!(model_only["start"], "alignment", "{model_only}");
+    assert!(model_only["start_frame"].is_null(), "{model_only}");
+    assert_eq!(model_only["energy"], model_only["energy_from_alignment"]);
+    assert_eq!(p["poses"]["neighbour_rounds"], NEIGHBOUR_ROUNDS, "{p}");
     let glb = std::fs::read(out.join("result.glb")).unwrap();
     assert_eq!(&glb[..4], b"glTF");
     let (ok, err) = run(&["fit", &s(&dir.path().join("nothing")), "-o", &s(&out)]);

@@ -13,12 +13,13 @@ use bodyfuse::io::ply::{read_ply, write_ply_to_vec, Format};
 use bodyfuse::model::default_model::default_model;
 use bodyfuse::pipeline::labelled_frame::LabelledFrame;
 use bodyfuse::pipeline::options::LEG_SKIN_FOR_FITTED_BETA;
+use bodyfuse::pipeline::poses::{NEIGHBOUR_ROUNDS, RESTART_GAIN};
 use bodyfuse::pipeline::progress::FitRelay;
 use bodyfuse::pipeline::tracking::{fallback_body, track_frame, Tracking};
 use bodyfuse::pipeline::{
-    fit_sequence, fusion_shape, prepare_input, AlignmentStart, FrameSelection, FrameStatus,
-    NoPipelineProgress, PipelineEvent, PipelineOptions, PipelineStage, Recovery, ScanSequence,
-    SequenceResult,
+    fit_sequence, fusion_shape, prepare_input, AlignmentStart, BodyPose, FrameSelection,
+    FrameStatus, NoPipelineProgress, PipelineEvent, PipelineOptions, PipelineStage, PoseStart,
+    Recovery, ScanSequence, SequenceResult,
 };
 use bodyfuse::synth::SynthConfig;
 use glam::DVec3;
@@ -72,7 +73,7 @@ fn colour_segmentation_gives_accurate_detailed_bodies() {
     assert!(r.frames.iter().all(|f| f.status == FrameStatus::Fitted));
     // The alignments follow the body under the t-shirt and trousers.
     assert!(!r.alignments_astray);
-    assert!(r.frames.iter().all(|f| f.pose_energies.is_some()));
+    assert!(r.frames.iter().all(|f| f.model_only.is_some()));
     // The t-shirt outfit's shoes are found on the first frame and kept for the sequence.
     assert_eq!(r.options.footwear, Footwear::Shoes);
     let gap = r.frames[0].alignment.as_ref().unwrap().feet_gap;
@@ -159,8 +160,9 @@ fn the_same_input_gives_the_same_result() {
 /// initialisation both end in a wrong body whose shape leaves the shape space; the recovery
 /// (the pose alone, the shape held) finds the squat.
 /// Under a wide skirt the all-skin alignments fill the skirt with the legs, and a model-only fit
-/// started from them stays there. Fitted from the automatic initialisation too, most frames end
-/// far lower: the alignments are astray, Eq. 7 holds beta, and the bodies are better for it.
+/// started from them stays there. Fitted from the automatic initialisation too (and from the
+/// neighbouring frames' bodies where those ended clearly lower), most frames end far lower: the
+/// alignments are astray, Eq. 7 holds beta, and the bodies are better for it.
 #[test]
 fn alignments_that_fill_a_skirt_are_found_astray() {
     let model = default_model();
@@ -173,23 +175,83 @@ fn alignments_that_fill_a_skirt_are_found_astray() {
     let (restarted, plain) = (fit(true), fit(false));
     assert!(restarted.alignments_astray);
     assert!(restarted.fusion_shape.beta_held);
-    let energies: Vec<_> = restarted
+    let poses: Vec<&BodyPose> = restarted
         .frames
         .iter()
-        .map(|f| f.pose_energies.unwrap())
+        .map(|f| f.model_only.as_ref().unwrap())
         .collect();
-    assert!(energies.iter().any(|e| e.restarted()), "{energies:?}");
+    assert!(poses.iter().any(|p| p.energies.restarted()), "{poses:?}");
+    // Each body is its lowest start, but for gains too small to count.
+    for p in &poses {
+        let e = &p.energies;
+        let starts = [
+            Some(e.from_alignment),
+            e.from_initialisation,
+            e.from_neighbour,
+        ];
+        let lowest = starts.into_iter().flatten().fold(f64::INFINITY, f64::min);
+        assert!(
+            p.energy >= lowest && p.energy < lowest / RESTART_GAIN,
+            "{p:?}"
+        );
+    }
     // Without the restart nothing tells, and the skirt's legs show skin: beta is fitted.
     assert!(!plain.alignments_astray && !plain.fusion_shape.beta_held);
-    assert!(plain.frames.iter().all(|f| f
-        .pose_energies
-        .is_some_and(|e| e.from_initialisation.is_none())));
+    assert!(plain
+        .frames
+        .iter()
+        .all(|f| f.model_only.as_ref().is_some_and(|p| {
+            p.start == PoseStart::Alignment
+                && p.energies.from_initialisation.is_none()
+                && p.energies.from_neighbour.is_none()
+        })));
     let with = score(model, &restarted, &truth).detailed_mm;
     let without = score(model, &plain, &truth).detailed_mm;
     eprintln!("skirt: detailed {with:.2} mm, without the poses' restart {without:.2} mm");
     assert!(
         with < 0.9 * without,
         "{with:.2} mm against {without:.2} mm without"
+    );
+}
+
+/// Three frames of a skirt's hips (12 frames of 20k points): the automatic initialisation leaves
+/// the middle frame's legs in a poor minimum, 66 mm from the truth. Fitted again from a
+/// neighbouring frame's body, which ended far lower, it finds them.
+#[test]
+fn a_frame_in_a_poor_minimum_starts_again_from_its_neighbour() {
+    let model = default_model();
+    let config = SynthConfig {
+        seed: 7,
+        ..SynthConfig::scanned("skirt", "hips", 12, 20_000)
+    };
+    let truth = synthetic_frames(model, config, 6..9);
+    let fit = |rounds| {
+        let mut options = PipelineOptions::default();
+        options.poses.neighbour_rounds = rounds;
+        fit_sequence(model, truth.sequence(), &options, &mut NoPipelineProgress).unwrap()
+    };
+    let (with, without) = (fit(NEIGHBOUR_ROUNDS), fit(0));
+    let starts: Vec<PoseStart> = with
+        .frames
+        .iter()
+        .map(|f| f.model_only.as_ref().unwrap().start)
+        .collect();
+    assert!(
+        starts.iter().any(|s| matches!(s, PoseStart::Neighbour(_))),
+        "{starts:?}"
+    );
+    assert!(without.frames.iter().all(|f| {
+        let p = f.model_only.as_ref().unwrap();
+        p.energies.from_neighbour.is_none() && !matches!(p.start, PoseStart::Neighbour(_))
+    }));
+    let (a, b) = (
+        score(model, &with, &truth).detailed_mm,
+        score(model, &without, &truth).detailed_mm,
+    );
+    eprintln!("skirt hips: detailed {a:.2} mm, without neighbour starts {b:.2} mm");
+    assert!(
+        a < 5.0 && a < 0.5 * b,
+        "{a:.2} mm against {b:.2} mm without"
     );
 }
 
@@ -371,7 +433,7 @@ fn unmet_acceptance_limits_refit_the_fusion_shape_and_judge_each_tracked_body() 
     for f in &r.frames {
         let t = f.tracking.as_ref().unwrap();
         let a = t.agreement.expect("measured");
-        let pose = &f.model_only.as_ref().unwrap().pose;
+        let pose = &f.model_only.as_ref().unwrap().state.pose;
         let fallback = fallback_body(model, pose, &r.fusion_shape);
         match &f.status {
             FrameStatus::TrackingFailed(why) => {
@@ -410,7 +472,7 @@ fn a_tracked_body_far_from_its_scan_is_replaced_by_the_nearer_fallback() {
         vertex_labels: &vertex_labels,
         alignment: fitted.alignment.as_ref().unwrap(),
     };
-    let model_only = &fitted.model_only.as_ref().unwrap().pose;
+    let model_only = &fitted.model_only.as_ref().unwrap().state.pose;
     // Without the pose-only step the pose stays where tracking starts.
     let mut options = r.options.clone();
     options.tracking.pose_points = 0;

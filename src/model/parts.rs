@@ -115,6 +115,17 @@ pub fn is_leg_joint(name: &str) -> bool {
     matches!(name, "left_hip" | "right_hip" | "left_knee" | "right_knee")
 }
 
+/// Whether a joint of that SMPL-style name moves an arm: `left_collar`, `left_shoulder`,
+/// `left_elbow`, `left_wrist`, `left_hand*` and the right side alike.
+pub fn is_arm_joint(name: &str) -> bool {
+    let side = name
+        .strip_prefix("left_")
+        .or_else(|| name.strip_prefix("right_"));
+    side.is_some_and(|j| {
+        matches!(j, "collar" | "shoulder" | "elbow" | "wrist") || j.starts_with("hand")
+    })
+}
+
 /// Part labels from each vertex's dominant joint (used for models that carry no labels, such as
 /// SMPL files; finds no cavities). `dominant[i]` is vertex `i`'s joint with the largest weight.
 pub fn parts_from_dominant_joints(skeleton: &Skeleton, dominant: &[usize]) -> Vec<Part> {
@@ -130,4 +141,34 @@ pub fn label_by_dominant_joint<T: Copy>(
 ) -> Vec<T> {
     let table: Vec<T> = skeleton.names().iter().map(|n| label(n)).collect();
     dominant.iter().map(|&j| table[j]).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn arm_joints_are_the_collars_down_to_the_hands() {
+        for arm in [
+            "left_collar",
+            "right_shoulder",
+            "left_elbow",
+            "right_wrist",
+            "left_hand",
+            "right_hand_index1",
+        ] {
+            assert!(is_arm_joint(arm), "{arm}");
+        }
+        for other in [
+            "spine3",
+            "neck",
+            "head",
+            "left_hip",
+            "right_knee",
+            "collar",
+            "hand",
+        ] {
+            assert!(!is_arm_joint(other), "{other}");
+        }
+    }
 }

@@ -8,7 +8,7 @@ use crate::io::convention::{Choice, Decided};
 use crate::model::{BodyModel, Pose, PosedBody, Template};
 use crate::output::fusion_scan_ply::colour_scale_mm;
 use crate::pipeline::input::to_file;
-use crate::pipeline::{FrameResult, FrameStatus, SequenceResult};
+use crate::pipeline::{FrameResult, FrameStatus, PoseStart, SequenceResult};
 use serde_json::{json, Value};
 
 /// The `format` field.
@@ -124,13 +124,25 @@ fn frame(model: &BodyModel, r: &SequenceResult, f: &FrameResult) -> Value {
         });
     }
     if let Some(m) = &f.model_only {
-        let (theta, translation) = pose(&m.pose);
-        v["model_only"] = json!({"beta": m.beta, "pose": theta, "translation": translation});
-    }
-    if let Some(e) = &f.pose_energies {
-        v["model_only"]["energy_from_alignment"] = json!(e.from_alignment);
-        v["model_only"]["energy_from_initialisation"] = json!(e.from_initialisation);
-        v["model_only"]["restarted"] = json!(e.restarted());
+        let (theta, translation) = pose(&m.state.pose);
+        let (start, start_frame) = match m.start {
+            PoseStart::Alignment => ("alignment", None),
+            PoseStart::Initialisation => ("initialisation", None),
+            PoseStart::Neighbour(k) => ("neighbour", Some(k)),
+        };
+        let e = &m.energies;
+        v["model_only"] = json!({
+            "beta": m.state.beta,
+            "pose": theta,
+            "translation": translation,
+            "start": start,
+            "start_frame": start_frame,
+            "energy": m.energy,
+            "energy_from_alignment": e.from_alignment,
+            "energy_from_initialisation": e.from_initialisation,
+            "energy_from_neighbour": e.from_neighbour,
+            "restarted": e.restarted(),
+        });
     }
     v
 }
@@ -189,6 +201,7 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
         },
         "poses": {"points": o.poses.points, "solver": solver(&o.poses.solver),
                   "restart": o.poses.restart,
+                  "neighbour_rounds": o.poses.neighbour_rounds,
                   "fit_weight": {"with_skin": o.poses.fit_weight_for(true, w.fit),
                                  "without_skin": o.poses.fit_weight_for(false, w.fit)}},
         "pose_guard": {"weight": o.pose_guard.weight, "slack_mm": o.pose_guard.slack * 1e3,

@@ -46,6 +46,7 @@ pub use options::{
     PoseOptions, Recovery, Restart, TrackingOptions,
 };
 pub use pose_guard::PoseGuard;
+pub use poses::{BodyPose, PoseEnergies, PoseStart};
 pub use progress::{NoPipelineProgress, PipelineEvent, PipelineProgress, PipelineStage};
 pub use result::{FrameResult, FrameStatus, SequenceResult, StageTimings};
 pub use runner::{fit_sequence, fit_sequence_with};

@@ -398,6 +398,10 @@ pub struct PoseOptions {
     /// wins by far on most frames, [`FusionBeta::Auto`] holds beta
     /// ([`super::poses::alignments_astray`]).
     pub restart: bool,
+    /// With `restart`, at most this many rounds of fits from the neighbouring frames' bodies
+    /// where those ended clearly lower ([`super::poses::neighbour_starts`]; default
+    /// [`super::poses::NEIGHBOUR_ROUNDS`], 0: none; not in the paper).
+    pub neighbour_rounds: usize,
 }
 
 impl PoseOptions {
@@ -429,6 +433,7 @@ impl Default for PoseOptions {
             },
             fit_weight: None,
             restart: true,
+            neighbour_rounds: super::poses::NEIGHBOUR_ROUNDS,
         }
     }
 }

@@ -11,14 +11,16 @@
 //! all-skin alignment fills a wide skirt with the legs, and the model-only fit started there
 //! stays with them.
 
+use super::error::PipelineError;
 use super::labelled_frame::LabelledFrame;
 use super::options::PipelineOptions;
 use super::progress::FitRelay;
 use crate::fit::scan::median;
 use crate::fit::{
-    facing_yaw, initialise, minimize, FitError, FitStage, FitState, FreeVariables, InitOptions,
-    Objective, Problem, Workspace,
+    facing_yaw, initialise, minimize, FitError, FitScan, FitStage, FitState, FreeVariables,
+    InitOptions, Objective, Problem, Workspace,
 };
+use crate::model::parts::is_arm_joint;
 use crate::model::BodyModel;
 
 /// The step name in progress reports.
@@ -43,9 +45,13 @@ pub const ALIGNMENT_ASTRAY_FACTOR: f64 = 4.0;
 pub struct PoseEnergies {
     /// The fit started from the cloth alignment.
     pub from_alignment: f64,
-    /// The fit started from the automatic initialisation (`None`: not tried, or the
-    /// initialisation failed).
+    /// The fit started from the automatic initialisation, or where that beats the alignment's
+    /// ([`RESTART_GAIN`]), the lower of it and the fit from its body with the alignment's arms
+    /// (`None`: not tried, or the initialisation failed).
     pub from_initialisation: Option<f64>,
+    /// The lowest of the fits started from a neighbour's body ([`neighbour_starts`]; `None`:
+    /// not tried).
+    pub from_neighbour: Option<f64>,
 }
 
 impl PoseEnergies {
@@ -64,13 +70,30 @@ impl PoseEnergies {
     }
 }
 
-/// One frame's model-only body and the energies of its two fits.
+/// Where a frame's model-only body was fitted from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PoseStart {
+    /// The frame's cloth alignment.
+    Alignment,
+    /// The automatic initialisation on the frame's labelled scan.
+    Initialisation,
+    /// The body of the frame of this input index, next to it ([`neighbour_starts`]).
+    Neighbour(usize),
+}
+
+/// One frame's model-only body and the energies of its fits.
 #[derive(Debug, Clone)]
 pub struct BodyPose {
-    /// The fit from the automatic initialisation where [`PoseEnergies::restarted`], else the
-    /// fit from the alignment.
+    /// The fit with the lowest energy, unless a start's gain was too small to count
+    /// ([`RESTART_GAIN`]).
     pub state: FitState,
-    /// Both fits' final energies.
+    /// Where `state` was fitted from.
+    pub start: PoseStart,
+    /// Its final energy.
+    pub energy: f64,
+    /// Skin points of the subsampled scan it was fitted to.
+    pub skin_points: usize,
+    /// Every start's final energy.
     pub energies: PoseEnergies,
 }
 
@@ -83,6 +106,88 @@ pub fn alignments_astray(frames: &[Option<PoseEnergies>]) -> bool {
     !fitted.is_empty() && 2 * astray > fitted.len()
 }
 
+/// One frame's model-only problem: its labelled scan, subsampled to
+/// [`super::options::PoseOptions::points`], and the pose guard's allowance from its alignment.
+/// Every start of the frame's fit (alignment, initialisation, neighbour) solves this problem, so
+/// their energies compare.
+struct PoseProblem {
+    scan: FitScan,
+    allowance: Option<Vec<f64>>,
+}
+
+impl PoseProblem {
+    fn new(
+        model: &BodyModel,
+        frame: &LabelledFrame,
+        options: &PipelineOptions,
+    ) -> Result<Self, FitError> {
+        let scan = frame.weighted_scan(model, &options.skin_weight, Some(options.poses.points))?;
+        let start = frame.alignment.state.model_only();
+        let allowance = options.pose_guard.allowance(model, &start, &scan)?;
+        Ok(Self { scan, allowance })
+    }
+
+    /// Section 4.1's objective over the model alone (beta, theta, translation), with the
+    /// poses stage's lambda_fit.
+    fn problem<'a>(&'a self, model: &'a BodyModel, options: &PipelineOptions) -> Problem<'a> {
+        let ground = options.ground_under(&self.scan);
+        let mut weights = options.weights;
+        weights.fit = (options.poses).fit_weight_for(self.scan.skin_count() > 0, weights.fit);
+        let objective = Objective {
+            weights,
+            scales: options.scales,
+            floor: ground.floor,
+            sole: ground.sole,
+            ..Objective::default()
+        };
+        Problem {
+            model,
+            scan: &self.scan,
+            objective: options
+                .pose_guard
+                .apply(objective, self.allowance.as_deref()),
+            free: FreeVariables::model_only(model),
+            stage: POSE_STEP,
+        }
+    }
+
+    /// The fit from `state`, in place; its final energy.
+    fn solve(
+        &self,
+        model: &BodyModel,
+        options: &PipelineOptions,
+        state: &mut FitState,
+        ws: &mut Workspace,
+        relay: &mut FitRelay,
+    ) -> Result<f64, FitError> {
+        let problem = self.problem(model, options);
+        Ok(minimize(&problem, state, &options.poses.solver, ws, relay)?
+            .energies
+            .total())
+    }
+
+    /// The fit from `body` with the arm joints' rotations of `arms` ([`is_arm_joint`]): its
+    /// state and final energy.
+    fn solve_with_arms(
+        &self,
+        model: &BodyModel,
+        options: &PipelineOptions,
+        body: &FitState,
+        arms: &FitState,
+        ws: &mut Workspace,
+        relay: &mut FitRelay,
+    ) -> Result<(FitState, f64), FitError> {
+        let mut state = body.model_only();
+        for (j, name) in model.skeleton().names().iter().enumerate() {
+            if is_arm_joint(name) {
+                state.pose.rotations[j] = arms.pose.rotations[j];
+            }
+        }
+        let energy = self.solve(model, options, &mut state, ws, relay)?;
+        Ok((state, energy))
+    }
+}
+
 /// One frame's model-only body: beta, theta, translation (no free-form template), fitted from
 /// the alignment and, with [`super::options::PoseOptions::restart`], from the automatic
 /// initialisation too.
@@ -92,42 +197,26 @@ pub fn body_pose(
     options: &PipelineOptions,
     relay: &mut FitRelay,
 ) -> Result<BodyPose, FitError> {
-    let o = &options.poses;
-    let scan = frame.weighted_scan(model, &options.skin_weight, Some(o.points))?;
+    let problem = PoseProblem::new(model, frame, options)?;
+    let skin_points = problem.scan.skin_count();
     let mut state = frame.alignment.state.model_only();
-    let allowance = options.pose_guard.allowance(model, &state, &scan)?;
-    let ground = options.ground_under(&scan);
-    let mut weights = options.weights;
-    weights.fit = o.fit_weight_for(scan.skin_count() > 0, weights.fit);
-    let objective = Objective {
-        weights,
-        scales: options.scales,
-        floor: ground.floor,
-        sole: ground.sole,
-        ..Objective::default()
-    };
-    let problem = Problem {
-        model,
-        scan: &scan,
-        objective: options.pose_guard.apply(objective, allowance.as_deref()),
-        free: FreeVariables::model_only(model),
-        stage: POSE_STEP,
-    };
     let mut ws = Workspace::new();
-    let from_alignment = minimize(&problem, &mut state, &o.solver, &mut ws, relay)?
-        .energies
-        .total();
+    let from_alignment = problem.solve(model, options, &mut state, &mut ws, relay)?;
     let mut pose = BodyPose {
         state,
+        start: PoseStart::Alignment,
+        energy: from_alignment,
+        skin_points,
         energies: PoseEnergies {
             from_alignment,
             from_initialisation: None,
+            from_neighbour: None,
         },
     };
     // Without skin points the initialisation fits every point as skin, as the alignment did, and
     // the energy prefers a body that fills the cloth: all cloth, the restart made a skirt's
     // bodies worse (12 x 40k, hips: 27.9 -> 34.4 mm).
-    if !o.restart || scan.skin_count() == 0 {
+    if !options.poses.restart || skin_points == 0 {
         return Ok(pose);
     }
     // The same problem from a start that owes nothing to the alignment but its facing (not what
@@ -138,20 +227,131 @@ pub fn body_pose(
         yaw_offset: facing_yaw(&frame.alignment.state),
         ..InitOptions::default()
     };
-    match initialise(model, &scan, &init, &mut ws, relay) {
+    match initialise(model, &problem.scan, &init, &mut ws, relay) {
         Ok((mut fresh, _)) => {
-            let energy = minimize(&problem, &mut fresh, &o.solver, &mut ws, relay)?
-                .energies
-                .total();
+            let mut energy = problem.solve(model, options, &mut fresh, &mut ws, relay)?;
+            // Where it wins, its body with the alignment's arms too: the all-skin alignment
+            // follows arms that are skin, and the initialisation sometimes leaves one astray
+            // (12 x 40k skirt, tilt twist: an arm 0.5 m off, the alignment's 64 mm).
+            if energy < RESTART_GAIN * from_alignment {
+                let arms = &frame.alignment.state;
+                let (mixed, e) =
+                    problem.solve_with_arms(model, options, &fresh, arms, &mut ws, relay)?;
+                if e < energy {
+                    (fresh, energy) = (mixed, e);
+                }
+            }
             pose.energies.from_initialisation = Some(energy);
             if pose.energies.restarted() {
                 pose.state = fresh;
+                pose.start = PoseStart::Initialisation;
+                pose.energy = energy;
             }
         }
         Err(FitError::Cancelled) => return Err(FitError::Cancelled),
         Err(_) => {}
     }
     Ok(pose)
+}
+
+/// The default most rounds of [`neighbour_starts`]
+/// ([`super::options::PoseOptions::neighbour_rounds`]): a good body travels one frame per round.
+pub const NEIGHBOUR_ROUNDS: usize = 4;
+
+/// Which neighbour's body, if any, each frame's fit starts from in a round of
+/// [`neighbour_starts`]: of the frames next to it in `poses` (the aligned frames in order) that
+/// `fresh` marks as changed in the last round, the one whose energy on its own scan is lowest,
+/// if that is below [`RESTART_GAIN`] times the frame's. Frames without skin points or without a
+/// pose take none.
+pub fn neighbour_plan(poses: &[Option<BodyPose>], fresh: &[bool]) -> Vec<Option<usize>> {
+    (0..poses.len())
+        .map(|j| {
+            let own = poses[j].as_ref().filter(|p| p.skin_points > 0)?.energy;
+            [j.wrapping_sub(1), j + 1]
+                .into_iter()
+                .filter(|&i| i < poses.len() && fresh[i])
+                .filter_map(|i| Some((i, poses[i].as_ref()?.energy)))
+                .filter(|&(_, e)| e < RESTART_GAIN * own)
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(i, _)| i)
+        })
+        .collect()
+}
+
+/// Refits frames from their neighbours' bodies (not in the paper): in up to `rounds` rounds, each
+/// frame whose neighbour ended with a clearly lower energy ([`neighbour_plan`]) is fitted again
+/// from that neighbour's body, and a final energy below [`RESTART_GAIN`] times its own replaces
+/// its body.
+/// A wide skirt leaves the automatic initialisation in a poor minimum on some frames (12 x 40k,
+/// hips: energies 0.4-2.1 against 0.04-0.2 on the frames it fitted well), and the next frame's
+/// body is a far better start. `round(plan, poses)` fits, independently, every frame `j` with
+/// `plan[j] == Some(i)` from frame `i`'s body ([`body_pose_from`]), giving its state and final
+/// energy (`None` where it did not or failed). `aligned` holds the frames' input indices.
+/// Returns how many frames' bodies came from a neighbour in the end.
+pub fn neighbour_starts(
+    poses: &mut [Option<BodyPose>],
+    aligned: &[usize],
+    rounds: usize,
+    mut round: impl FnMut(
+        &[Option<usize>],
+        &[Option<BodyPose>],
+    ) -> Result<Vec<Option<(FitState, f64)>>, PipelineError>,
+) -> Result<usize, PipelineError> {
+    let mut fresh = vec![true; poses.len()];
+    for _ in 0..rounds {
+        let plan = neighbour_plan(poses, &fresh);
+        if plan.iter().all(Option::is_none) {
+            break;
+        }
+        let fits = round(&plan, poses)?;
+        fresh.fill(false);
+        for (j, fit) in fits.into_iter().enumerate() {
+            let (Some((state, energy)), Some(i), Some(pose)) = (fit, plan[j], poses[j].as_mut())
+            else {
+                continue;
+            };
+            let best = pose
+                .energies
+                .from_neighbour
+                .map_or(energy, |e| e.min(energy));
+            pose.energies.from_neighbour = Some(best);
+            if energy < RESTART_GAIN * pose.energy {
+                pose.state = state;
+                pose.start = PoseStart::Neighbour(aligned[i]);
+                pose.energy = energy;
+                fresh[j] = true;
+            }
+        }
+    }
+    let from_neighbour = poses.iter().flatten();
+    Ok(from_neighbour
+        .filter(|p| matches!(p.start, PoseStart::Neighbour(_)))
+        .count())
+}
+
+/// Frame `frame`'s model-only body fitted from a neighbour's body `start`, and from `start`
+/// with the arms of `own` (the frame's body so far): the lower of the two, its state and final
+/// energy on the same problem as [`body_pose`]'s. The arms swing farther between frames than
+/// the rest (12 x 40k skirt, shoulders mill: a neighbour's body put one frame's legs right and
+/// its arm half a metre off).
+pub fn body_pose_from(
+    model: &BodyModel,
+    frame: &LabelledFrame,
+    options: &PipelineOptions,
+    start: &FitState,
+    own: &FitState,
+    relay: &mut FitRelay,
+) -> Result<(FitState, f64), FitError> {
+    let problem = PoseProblem::new(model, frame, options)?;
+    let mut ws = Workspace::new();
+    let mut state = start.model_only();
+    let energy = problem.solve(model, options, &mut state, &mut ws, relay)?;
+    let (mixed, e) = problem.solve_with_arms(model, options, start, own, &mut ws, relay)?;
+    Ok(if e < energy {
+        (mixed, e)
+    } else {
+        (state, energy)
+    })
 }
 
 /// A frame's shape is an outlier when its beta lies farther than this many times the frames'
@@ -245,12 +445,97 @@ mod tests {
         assert_eq!(typical_beta(model, &[]), vec![0.0; model.n_shape()]);
     }
 
+    /// A frame's body with `energy` from `start`, on a scan with skin points.
+    fn pose(model: &BodyModel, energy: Option<f64>) -> Option<BodyPose> {
+        let energy = energy?;
+        Some(BodyPose {
+            state: state(model, energy, 0.0),
+            start: PoseStart::Alignment,
+            energy,
+            skin_points: 100,
+            energies: PoseEnergies {
+                from_alignment: energy,
+                from_initialisation: None,
+                from_neighbour: None,
+            },
+        })
+    }
+
+    #[test]
+    fn a_frame_starts_from_its_lowest_clearly_lower_fresh_neighbour() {
+        let model = default_model();
+        let poses: Vec<_> = [Some(1.0), Some(0.1), Some(0.5), None, Some(0.5), Some(0.45)]
+            .into_iter()
+            .map(|e| pose(model, e))
+            .collect();
+        let fresh = vec![true; poses.len()];
+        // Frame 2 takes frame 1 (0.1) over frame 3 (no pose); frame 5's 0.45 is not clearly
+        // lower than frame 4's 0.5.
+        let plan = neighbour_plan(&poses, &fresh);
+        assert_eq!(plan, [Some(1), None, Some(1), None, None, None]);
+        // Only neighbours that changed in the last round count.
+        let mut stale = fresh.clone();
+        stale[1] = false;
+        assert_eq!(neighbour_plan(&poses, &stale), [None; 6]);
+        // Frames without skin points take none.
+        let mut bare = poses.clone();
+        bare[0].as_mut().unwrap().skin_points = 0;
+        assert_eq!(neighbour_plan(&bare, &fresh)[0], None);
+    }
+
+    #[test]
+    fn a_good_body_travels_one_frame_per_round_and_only_clear_gains_count() {
+        let model = default_model();
+        let energies = [0.1, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0];
+        let mut poses: Vec<_> = energies.iter().map(|&e| pose(model, Some(e))).collect();
+        let aligned: Vec<usize> = (10..10 + poses.len()).collect();
+        let mut rounds = 0;
+        // Each fit from a neighbour ends 10 % above the neighbour's energy.
+        let refitted = neighbour_starts(&mut poses, &aligned, NEIGHBOUR_ROUNDS, |plan, poses| {
+            rounds += 1;
+            Ok(plan
+                .iter()
+                .map(|i| {
+                    let from = poses[(*i)?].as_ref()?;
+                    Some((from.state.clone(), 1.1 * from.energy))
+                })
+                .collect())
+        })
+        .unwrap();
+        assert_eq!((refitted, rounds), (NEIGHBOUR_ROUNDS, NEIGHBOUR_ROUNDS));
+        for (j, p) in poses.iter().enumerate() {
+            let p = p.as_ref().unwrap();
+            if (1..=NEIGHBOUR_ROUNDS).contains(&j) {
+                assert_eq!(p.start, PoseStart::Neighbour(aligned[j - 1]));
+                let expected = 0.1 * 1.1f64.powi(j as i32);
+                assert!((p.energy - expected).abs() < 1e-12, "{j}: {}", p.energy);
+                assert_eq!(p.energies.from_neighbour, Some(p.energy));
+            } else {
+                assert_eq!(p.start, PoseStart::Alignment, "{j}");
+            }
+        }
+        // A fit that ends lower, but not clearly, is recorded and left out.
+        let mut poses: Vec<_> = [0.1, 1.0].iter().map(|&e| pose(model, Some(e))).collect();
+        let refitted = neighbour_starts(&mut poses, &aligned, NEIGHBOUR_ROUNDS, |plan, poses| {
+            Ok(plan
+                .iter()
+                .map(|i| Some((poses[(*i)?].as_ref()?.state.clone(), 0.9)))
+                .collect())
+        })
+        .unwrap();
+        let kept = poses[1].as_ref().unwrap();
+        assert_eq!(refitted, 0);
+        assert_eq!((kept.start, kept.energy), (PoseStart::Alignment, 1.0));
+        assert_eq!(kept.energies.from_neighbour, Some(0.9));
+    }
+
     #[test]
     fn most_frames_decide_whether_the_alignments_are_astray() {
         let energies = |from_initialisation: Option<f64>| {
             Some(PoseEnergies {
                 from_alignment: 1.0,
                 from_initialisation,
+                from_neighbour: None,
             })
         };
         let lost = energies(Some(0.9 / ALIGNMENT_ASTRAY_FACTOR));

@@ -8,9 +8,8 @@ use super::fusion_scan::FusionScan;
 use super::fusion_shape::FusionShape;
 use super::input::RejectedFile;
 use super::options::PipelineOptions;
-use super::poses::PoseEnergies;
+use super::poses::BodyPose;
 use super::tracking::TrackedFrame;
-use crate::fit::FitState;
 use crate::io::convention::Convention;
 use glam::DVec3;
 
@@ -46,11 +45,10 @@ pub struct FrameResult {
     pub status: FrameStatus,
     /// The cloth alignment (absent when skipped).
     pub alignment: Option<FrameAlignment>,
-    /// The model-only body (beta, theta, translation) whose pose unposed the alignment.
-    pub model_only: Option<FitState>,
-    /// The final energies of its model-only fits from the alignment and from the automatic
-    /// initialisation (absent when skipped, or when the fit failed).
-    pub pose_energies: Option<PoseEnergies>,
+    /// The model-only body (beta, theta, translation) whose pose unposed the alignment, with
+    /// where it was fitted from and every start's energy (absent when skipped, or when the fit
+    /// failed).
+    pub model_only: Option<BodyPose>,
     /// The tracked detailed body (absent when skipped).
     pub tracking: Option<TrackedFrame>,
 }

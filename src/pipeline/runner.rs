@@ -12,7 +12,10 @@ use super::input::{prepare_input, ScanSequence};
 use super::labelled_frame::LabelledFrame;
 use super::options::{FusionBeta, PipelineOptions};
 use super::parallel::{for_each_frame, worker_threads};
-use super::poses::{alignments_astray, body_pose, mean_beta, typical_beta, PoseEnergies};
+use super::poses::{
+    alignments_astray, body_pose, body_pose_from, mean_beta, neighbour_starts, typical_beta,
+    BodyPose, PoseEnergies,
+};
 use super::progress::{FitRelay, PipelineEvent, PipelineProgress, PipelineStage};
 use super::result::{FrameResult, FrameStatus, SequenceResult, StageTimings};
 use super::segmentation::{default_segmenter, AllCloth, SegmentFrame, Segmenter};
@@ -229,7 +232,7 @@ pub fn fit_sequence_with(
         aligned.len(),
         &mut timings.poses,
         |rec| {
-            let fits = for_each_frame(aligned.len(), rec, |j, sink| {
+            let mut poses = for_each_frame(aligned.len(), rec, |j, sink| {
                 let k = aligned[j];
                 let mut relay = FitRelay::new(PipelineStage::Poses, Some(k), sink);
                 body_pose(model, &labelled[j], options, &mut relay)
@@ -245,7 +248,7 @@ pub fn fit_sequence_with(
                     })
                     .ok()
             })?;
-            let energies: Vec<Option<PoseEnergies>> = fits
+            let energies: Vec<Option<PoseEnergies>> = poses
                 .iter()
                 .map(|p| p.as_ref().map(|p| p.energies))
                 .collect();
@@ -266,18 +269,40 @@ pub fn fit_sequence_with(
                     ),
                 })?;
             }
-            let poses: Vec<Option<FitState>> =
-                fits.into_iter().map(|p| p.map(|p| p.state)).collect();
+            // Frames left in a poor minimum start again from a neighbour's body.
+            let refitted = if !options.poses.restart {
+                0
+            } else {
+                let rounds = options.poses.neighbour_rounds;
+                neighbour_starts(&mut poses, &aligned, rounds, |plan, fits| {
+                    for_each_frame(aligned.len(), rec, |j, sink| {
+                        let (start, own) =
+                            (&fits[plan[j]?].as_ref()?.state, &fits[j].as_ref()?.state);
+                        let k = aligned[j];
+                        let mut relay = FitRelay::new(PipelineStage::Poses, Some(k), sink);
+                        body_pose_from(model, &labelled[j], options, start, own, &mut relay).ok()
+                    })
+                })?
+            };
+            if refitted > 0 {
+                rec.send(PipelineEvent::Note {
+                    stage: PipelineStage::Poses,
+                    frame: None,
+                    text: format!(
+                        "{refitted} frame(s) fitted better from a neighbouring frame's body"
+                    ),
+                })?;
+            }
             let unposing_states: Vec<&FitState> = poses
                 .iter()
                 .zip(&aligned)
-                .map(|(p, &k)| p.as_ref().unwrap_or(&aligned_state(k).state))
+                .map(|(p, &k)| p.as_ref().map_or(&aligned_state(k).state, |p| &p.state))
                 .collect();
             let unposing_beta = mean_beta(model, &unposing_states);
             let poses_shape = typical_beta(model, &unposing_states);
             let unposing_poses: Vec<Pose> =
                 unposing_states.iter().map(|s| s.pose.clone()).collect();
-            let starts = PoseStarts { energies, astray };
+            let starts = PoseStarts { astray };
             Ok((poses, unposing_poses, unposing_beta, poses_shape, starts))
         },
     )?;
@@ -413,7 +438,6 @@ pub fn fit_sequence_with(
     // Assemble.
     let mut tracked = tracked.into_iter();
     let mut model_only = poses.into_iter();
-    let mut pose_energies = starts.energies.into_iter();
     let mut label_sets = labels.points.iter();
     let mut out_frames = Vec::with_capacity(n);
     for (f, a) in input.frames.iter().zip(alignments) {
@@ -427,7 +451,6 @@ pub fn fit_sequence_with(
             status: FrameStatus::Fitted,
             alignment: None,
             model_only: None,
-            pose_energies: None,
             tracking: None,
         };
         match a {
@@ -435,7 +458,6 @@ pub fn fit_sequence_with(
             Ok(a) => {
                 let labels = label_sets.next().expect("one label set per aligned frame");
                 result.model_only = model_only.next().expect("one pose per aligned frame");
-                result.pose_energies = pose_energies.next().expect("one per aligned frame");
                 result.skin_points = labels.iter().filter(|&&l| l == PointLabel::Skin).count();
                 let (status, body) = tracked.next().expect("one tracking per aligned frame");
                 result.status = status;
@@ -467,9 +489,8 @@ pub fn fit_sequence_with(
     })
 }
 
-/// The poses stage's two starts per aligned frame, and whether most alignments were astray.
+/// Whether most alignments were astray ([`alignments_astray`]).
 struct PoseStarts {
-    energies: Vec<Option<PoseEnergies>>,
     astray: bool,
 }
 
@@ -546,8 +567,8 @@ fn solve_fusion(
 }
 
 /// The pose a frame's fallback body takes: its model-only pose, or its alignment's without one.
-fn fallback_pose<'a>(model_only: &'a Option<FitState>, alignment: &'a FrameAlignment) -> &'a Pose {
+fn fallback_pose<'a>(model_only: &'a Option<BodyPose>, alignment: &'a FrameAlignment) -> &'a Pose {
     model_only
         .as_ref()
-        .map_or(&alignment.state.pose, |m| &m.pose)
+        .map_or(&alignment.state.pose, |m| &m.state.pose)
 }

@@ -165,7 +165,7 @@ pub fn model_only_mm(model: &BodyModel, result: &SequenceResult, truth: &Synthet
     let errors: Vec<f64> = result
         .fitted()
         .filter_map(|f| {
-            let state = f.model_only.as_ref()?;
+            let state = &f.model_only.as_ref()?.state;
             let gt = truth.frame(&f.stem)?;
             let body = bodyfuse::model::PosedBody::new(
                 model,
