@@ -9,7 +9,8 @@
 //! Each frame is also fitted from the automatic initialisation on its labelled scan
 //! ([`super::options::PoseOptions::restart`], not in the paper); a clearly lower energy wins: an
 //! all-skin alignment fills a wide skirt with the legs, and the model-only fit started there
-//! stays with them.
+//! stays with them. A frame that both starts leave in a poor minimum is then fitted from a
+//! neighbouring frame's body where that ended clearly lower ([`neighbour_starts`]).
 
 use super::error::PipelineError;
 use super::labelled_frame::LabelledFrame;
@@ -132,7 +133,8 @@ impl PoseProblem {
     fn problem<'a>(&'a self, model: &'a BodyModel, options: &PipelineOptions) -> Problem<'a> {
         let ground = options.ground_under(&self.scan);
         let mut weights = options.weights;
-        weights.fit = (options.poses).fit_weight_for(self.scan.skin_count() > 0, weights.fit);
+        let has_skin = self.scan.skin_count() > 0;
+        weights.fit = options.poses.fit_weight_for(has_skin, weights.fit);
         let objective = Objective {
             weights,
             scales: options.scales,
@@ -190,7 +192,7 @@ impl PoseProblem {
 
 /// One frame's model-only body: beta, theta, translation (no free-form template), fitted from
 /// the alignment and, with [`super::options::PoseOptions::restart`], from the automatic
-/// initialisation too.
+/// initialisation too (and, where that wins, from its body with the alignment's arms).
 pub fn body_pose(
     model: &BodyModel,
     frame: &LabelledFrame,
