@@ -155,10 +155,6 @@ fn the_same_input_gives_the_same_result() {
     }
 }
 
-/// Two frames of a sparse squat (12 frames over the whole motion): between them the hips bend
-/// from 42 to 94 degrees. The model-only fits from the previous pose and from the automatic
-/// initialisation both end in a wrong body whose shape leaves the shape space; the recovery
-/// (the pose alone, the shape held) finds the squat.
 /// Under a wide skirt the all-skin alignments fill the skirt with the legs, and a model-only fit
 /// started from them stays there. Fitted from the automatic initialisation too (and from the
 /// neighbouring frames' bodies where those ended clearly lower), most frames end far lower: the
@@ -265,6 +261,10 @@ fn sparse_squat(points: usize) -> SynthConfig {
     }
 }
 
+/// Two frames of a sparse squat (12 frames over the whole motion): between them the hips bend
+/// from 42 to 94 degrees. The model-only fits from the previous pose and from the automatic
+/// initialisation both end in a wrong body whose shape leaves the shape space; the recovery
+/// (the pose alone, the shape held) finds the squat.
 #[test]
 fn a_large_pose_change_between_sparse_frames_is_recovered() {
     let model = default_model();

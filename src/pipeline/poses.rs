@@ -98,13 +98,16 @@ pub struct BodyPose {
     pub energies: PoseEnergies,
 }
 
-/// Whether most frames' alignments are astray ([`PoseEnergies::alignment_astray`]; frames
-/// without a pose do not count): the all-skin alignments do not follow the body, as under a
-/// wide skirt.
-pub fn alignments_astray(frames: &[Option<PoseEnergies>]) -> bool {
-    let fitted: Vec<&PoseEnergies> = frames.iter().flatten().collect();
-    let astray = fitted.iter().filter(|e| e.alignment_astray()).count();
-    !fitted.is_empty() && 2 * astray > fitted.len()
+/// Whether most of the frames' alignments are astray ([`PoseEnergies::alignment_astray`]; give
+/// the frames that have a pose): the all-skin alignments do not follow the body, as under a wide
+/// skirt.
+pub fn alignments_astray<'a>(frames: impl IntoIterator<Item = &'a PoseEnergies>) -> bool {
+    let (mut fitted, mut astray) = (0, 0);
+    for e in frames {
+        fitted += 1;
+        astray += e.alignment_astray() as usize;
+    }
+    fitted > 0 && 2 * astray > fitted
 }
 
 /// One frame's model-only problem: its labelled scan, subsampled to
@@ -549,10 +552,11 @@ mod tests {
         assert!(!close.unwrap().restarted());
         assert!(!energies(None).unwrap().restarted());
         assert!(!energies(None).unwrap().alignment_astray());
-        assert!(alignments_astray(&[lost, lost, held]));
-        assert!(!alignments_astray(&[lost, held]));
+        let astray = |frames: &[Option<PoseEnergies>]| alignments_astray(frames.iter().flatten());
+        assert!(astray(&[lost, lost, held]));
+        assert!(!astray(&[lost, held]));
         // Frames without a pose do not count.
-        assert!(alignments_astray(&[lost, None, None]));
-        assert!(!alignments_astray(&[None, None]));
+        assert!(astray(&[lost, None, None]));
+        assert!(!astray(&[None, None]));
     }
 }

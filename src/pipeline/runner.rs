@@ -14,7 +14,7 @@ use super::options::{FusionBeta, PipelineOptions};
 use super::parallel::{for_each_frame, worker_threads};
 use super::poses::{
     alignments_astray, body_pose, body_pose_from, mean_beta, neighbour_starts, typical_beta,
-    BodyPose, PoseEnergies,
+    BodyPose,
 };
 use super::progress::{FitRelay, PipelineEvent, PipelineProgress, PipelineStage};
 use super::result::{FrameResult, FrameStatus, SequenceResult, StageTimings};
@@ -248,11 +248,7 @@ pub fn fit_sequence_with(
                     })
                     .ok()
             })?;
-            let energies: Vec<Option<PoseEnergies>> = poses
-                .iter()
-                .map(|p| p.as_ref().map(|p| p.energies))
-                .collect();
-            let astray = alignments_astray(&energies);
+            let astray = alignments_astray(poses.iter().flatten().map(|p| &p.energies));
             if astray {
                 rec.send(PipelineEvent::Note {
                     stage: PipelineStage::Poses,
@@ -269,21 +265,20 @@ pub fn fit_sequence_with(
                     ),
                 })?;
             }
-            // Frames left in a poor minimum start again from a neighbour's body.
-            let refitted = if !options.poses.restart {
-                0
+            // Frames left in a poor minimum start again from a neighbour's body (with the
+            // restart only).
+            let rounds = if options.poses.restart {
+                options.poses.neighbour_rounds
             } else {
-                let rounds = options.poses.neighbour_rounds;
-                neighbour_starts(&mut poses, &aligned, rounds, |plan, fits| {
-                    for_each_frame(aligned.len(), rec, |j, sink| {
-                        let (start, own) =
-                            (&fits[plan[j]?].as_ref()?.state, &fits[j].as_ref()?.state);
-                        let k = aligned[j];
-                        let mut relay = FitRelay::new(PipelineStage::Poses, Some(k), sink);
-                        body_pose_from(model, &labelled[j], options, start, own, &mut relay).ok()
-                    })
-                })?
+                0
             };
+            let refitted = neighbour_starts(&mut poses, &aligned, rounds, |plan, fits| {
+                for_each_frame(aligned.len(), rec, |j, sink| {
+                    let (start, own) = (&fits[plan[j]?].as_ref()?.state, &fits[j].as_ref()?.state);
+                    let mut relay = FitRelay::new(PipelineStage::Poses, Some(aligned[j]), sink);
+                    body_pose_from(model, &labelled[j], options, start, own, &mut relay).ok()
+                })
+            })?;
             if refitted > 0 {
                 rec.send(PipelineEvent::Note {
                     stage: PipelineStage::Poses,
