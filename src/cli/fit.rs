@@ -92,9 +92,9 @@ pub struct FitArgs {
     #[arg(long, default_value = "auto")]
     pub fusion_beta: FusionBeta,
     /// Fit each frame's model-only pose from its cloth alignment only (by default it is also
-    /// fitted from the automatic initialisation, and from a neighbouring frame's body where that
-    /// ended clearly lower, and a clearly lower energy wins; where the initialisation wins by far
-    /// on most frames, as under a wide skirt, `--fusion-beta auto` holds beta).
+    /// fitted from the automatic initialisation, and from the bodies of neighbouring frames that
+    /// ended clearly lower, and a clearly lower energy wins; where those win by far on most
+    /// frames, as under a wide skirt, `--fusion-beta auto` holds beta).
     #[arg(long)]
     pub no_pose_restart: bool,
     /// lambda_cpl of the tracking (Eq. 8) as a multiple of the coupling weight: how firmly each

@@ -395,7 +395,7 @@ pub struct PoseOptions {
     pub fit_weight: Option<f64>,
     /// Also fit each frame with skin points from the automatic initialisation on its labelled
     /// scan and keep a clearly lower energy (on by default; not in the paper). Where that start
-    /// wins by far on most frames, [`FusionBeta::Auto`] holds beta
+    /// or a neighbour's body wins by far on most frames, [`FusionBeta::Auto`] holds beta
     /// ([`super::poses::alignments_astray`]).
     pub restart: bool,
     /// With `restart`, at most this many rounds of fits from the neighbouring frames' bodies

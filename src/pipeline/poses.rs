@@ -9,8 +9,8 @@
 //! Each frame is also fitted from the automatic initialisation on its labelled scan
 //! ([`super::options::PoseOptions::restart`], not in the paper); a clearly lower energy wins: an
 //! all-skin alignment fills a wide skirt with the legs, and the model-only fit started there
-//! stays with them. A frame that both starts leave in a poor minimum is then fitted from a
-//! neighbouring frame's body where that ended clearly lower ([`neighbour_starts`]).
+//! stays with them. A frame that both starts leave in a poor minimum is then fitted from the
+//! bodies of the neighbouring frames that ended clearly lower ([`neighbour_starts`]).
 
 use super::error::PipelineError;
 use super::labelled_frame::LabelledFrame;
@@ -34,11 +34,15 @@ pub const POSE_STEP: FitStage = FitStage::Custom("body pose");
 /// 2.96 -> 3.23 mm.
 pub const RESTART_GAIN: f64 = 0.8;
 
-/// A frame's alignment is astray when the fit from the automatic initialisation ends with less
-/// than 1 / `ALIGNMENT_ASTRAY_FACTOR` of the energy of the fit from the alignment. Under a wide
-/// skirt (12 x 40k, shoulders mill, colour, four facings) it ended 1.8-37 times lower on the 11 frames it
-/// initialised, over 4 times on 8; on six t-shirt and soccer sequences (72 frames) at most 2.4
-/// times lower, and within 2 % on all but three.
+/// A frame's alignment is astray when a fit from another start (the automatic initialisation or
+/// a neighbour's body) ends with less than 1 / `ALIGNMENT_ASTRAY_FACTOR` of the energy of the
+/// fit from the alignment. Under a wide skirt (12 x 40k, shoulders mill, colour, four facings)
+/// the initialisation's ended 1.8-37 times lower on the 11 frames it initialised, over 4 times
+/// on 8; on six t-shirt and soccer sequences (72 frames) at most 2.4 times lower, and within 2 %
+/// on all but three. The neighbours' fits count too: with the skin an astray alignment does
+/// not reach labelled skin, the initialisation's fit under the skirt sometimes ends in a poor
+/// minimum where a neighbour's body still finds the good one (12 x 40k shoulders mill: 6 of 12
+/// frames astray by the initialisation alone, so not most, and all 12 with the neighbours).
 pub const ALIGNMENT_ASTRAY_FACTOR: f64 = 4.0;
 
 /// The final energies of a frame's two model-only fits.
@@ -63,11 +67,14 @@ impl PoseEnergies {
             .is_some_and(|e| e < RESTART_GAIN * self.from_alignment)
     }
 
-    /// Whether the alignment led the fit astray: the automatic initialisation's fit ended below
-    /// 1 / [`ALIGNMENT_ASTRAY_FACTOR`] of its energy.
+    /// Whether the alignment led the fit astray: the fit from the automatic initialisation or
+    /// from a neighbour's body ended below 1 / [`ALIGNMENT_ASTRAY_FACTOR`] of its energy.
     pub fn alignment_astray(&self) -> bool {
-        self.from_initialisation
-            .is_some_and(|e| e * ALIGNMENT_ASTRAY_FACTOR < self.from_alignment)
+        let other = [self.from_initialisation, self.from_neighbour]
+            .into_iter()
+            .flatten()
+            .reduce(f64::min);
+        other.is_some_and(|e| e * ALIGNMENT_ASTRAY_FACTOR < self.from_alignment)
     }
 }
 
@@ -263,35 +270,42 @@ pub fn body_pose(
 /// ([`super::options::PoseOptions::neighbour_rounds`]): a good body travels one frame per round.
 pub const NEIGHBOUR_ROUNDS: usize = 4;
 
-/// Which neighbour's body, if any, each frame's fit starts from in a round of
-/// [`neighbour_starts`]: of the frames next to it in `poses` (the aligned frames in order) that
-/// `fresh` marks as changed in the last round, the one whose energy on its own scan is lowest,
-/// if that is below [`RESTART_GAIN`] times the frame's. Frames without skin points or without a
-/// pose take none.
-pub fn neighbour_plan(poses: &[Option<BodyPose>], fresh: &[bool]) -> Vec<Option<usize>> {
+/// Which neighbours' bodies each frame's fits start from in a round of [`neighbour_starts`]:
+/// the frames next to it in `poses` (the aligned frames in order) that `fresh` marks as changed
+/// in the last round and whose energy on their own scan is below [`RESTART_GAIN`] times the
+/// frame's, the lowest first. Frames without skin points or without a pose take none.
+pub fn neighbour_plan(poses: &[Option<BodyPose>], fresh: &[bool]) -> Vec<Vec<usize>> {
     (0..poses.len())
         .map(|j| {
-            let own = poses[j].as_ref().filter(|p| p.skin_points > 0)?.energy;
-            [j.wrapping_sub(1), j + 1]
+            let Some(own) = poses[j].as_ref().filter(|p| p.skin_points > 0) else {
+                return Vec::new();
+            };
+            let mut lower: Vec<(usize, f64)> = [j.wrapping_sub(1), j + 1]
                 .into_iter()
                 .filter(|&i| i < poses.len() && fresh[i])
                 .filter_map(|i| Some((i, poses[i].as_ref()?.energy)))
-                .filter(|&(_, e)| e < RESTART_GAIN * own)
-                .min_by(|a, b| a.1.total_cmp(&b.1))
-                .map(|(i, _)| i)
+                .filter(|&(_, e)| e < RESTART_GAIN * own.energy)
+                .collect();
+            lower.sort_by(|a, b| a.1.total_cmp(&b.1));
+            lower.into_iter().map(|(i, _)| i).collect()
         })
         .collect()
 }
 
 /// Refits frames from their neighbours' bodies (not in the paper): in up to `rounds` rounds, each
-/// frame whose neighbour ended with a clearly lower energy ([`neighbour_plan`]) is fitted again
-/// from that neighbour's body, and a final energy below [`RESTART_GAIN`] times its own replaces
-/// its body.
+/// frame whose neighbours ended with a clearly lower energy ([`neighbour_plan`]) is fitted again
+/// from each of those bodies, and the lowest final energy, if below [`RESTART_GAIN`] times its
+/// own, replaces its body. Both neighbours are tried, not only the lower: the lower may stand
+/// in another pose (12 x 40k skirt, tilt twist: frame 4 stands as frame 3 to 16 mm at every
+/// joint, frame 5's wrist 389 mm away; the fit from frame 5's body, the lower, ended 15 times
+/// above frame 3's energy).
 /// A wide skirt leaves the automatic initialisation in a poor minimum on some frames (12 x 40k,
 /// hips: energies 0.4-2.1 against 0.04-0.2 on the frames it fitted well), and the next frame's
 /// body is a far better start. `round(plan, poses)` fits, independently, every frame `j` with
 /// `plan[j] == Some(i)` from frame `i`'s body ([`body_pose_from`]), giving its state and final
-/// energy (`None` where it did not or failed). `aligned` holds the frames' input indices.
+/// energy (`None` where it did not or failed); it is called once for each frame's lowest
+/// neighbour and once more for the second where there is one. `aligned` holds the frames'
+/// input indices.
 /// Returns how many frames' bodies came from a neighbour in the end.
 pub fn neighbour_starts(
     poses: &mut [Option<BodyPose>],
@@ -304,15 +318,29 @@ pub fn neighbour_starts(
 ) -> Result<usize, PipelineError> {
     let mut fresh = vec![true; poses.len()];
     for _ in 0..rounds {
-        let plan = neighbour_plan(poses, &fresh);
-        if plan.iter().all(Option::is_none) {
+        let plans = neighbour_plan(poses, &fresh);
+        if plans.iter().all(Vec::is_empty) {
             break;
         }
-        let fits = round(&plan, poses)?;
+        // Each frame's lowest fit over its planned neighbours, and the neighbour it came from.
+        let mut best: Vec<Option<(FitState, f64, usize)>> = vec![None; poses.len()];
+        for rank in 0..2 {
+            let plan: Vec<Option<usize>> = plans.iter().map(|p| p.get(rank).copied()).collect();
+            if plan.iter().all(Option::is_none) {
+                break;
+            }
+            let fits = round(&plan, poses)?;
+            for ((best, fit), i) in best.iter_mut().zip(fits).zip(&plan) {
+                if let (Some((state, energy)), Some(i)) = (fit, *i) {
+                    if best.as_ref().is_none_or(|b| energy < b.1) {
+                        *best = Some((state, energy, i));
+                    }
+                }
+            }
+        }
         fresh.fill(false);
-        for (j, fit) in fits.into_iter().enumerate() {
-            let (Some((state, energy)), Some(i), Some(pose)) = (fit, plan[j], poses[j].as_mut())
-            else {
+        for (j, fit) in best.into_iter().enumerate() {
+            let (Some((state, energy, i)), Some(pose)) = (fit, poses[j].as_mut()) else {
                 continue;
             };
             let best = pose
@@ -467,7 +495,7 @@ mod tests {
     }
 
     #[test]
-    fn a_frame_starts_from_its_lowest_clearly_lower_fresh_neighbour() {
+    fn a_frame_starts_from_its_clearly_lower_fresh_neighbours() {
         let model = default_model();
         let poses: Vec<_> = [Some(1.0), Some(0.1), Some(0.5), None, Some(0.5), Some(0.45)]
             .into_iter()
@@ -477,15 +505,60 @@ mod tests {
         // Frame 2 takes frame 1 (0.1) over frame 3 (no pose); frame 5's 0.45 is not clearly
         // lower than frame 4's 0.5.
         let plan = neighbour_plan(&poses, &fresh);
-        assert_eq!(plan, [Some(1), None, Some(1), None, None, None]);
+        let none: Vec<usize> = Vec::new();
+        assert_eq!(
+            plan,
+            [
+                vec![1],
+                none.clone(),
+                vec![1],
+                none.clone(),
+                none.clone(),
+                none.clone()
+            ]
+        );
         // Only neighbours that changed in the last round count.
         let mut stale = fresh.clone();
         stale[1] = false;
-        assert_eq!(neighbour_plan(&poses, &stale), [None; 6]);
+        assert!(neighbour_plan(&poses, &stale).iter().all(Vec::is_empty));
         // Frames without skin points take none.
         let mut bare = poses.clone();
         bare[0].as_mut().unwrap().skin_points = 0;
-        assert_eq!(neighbour_plan(&bare, &fresh)[0], None);
+        assert!(neighbour_plan(&bare, &fresh)[0].is_empty());
+        // Both clearly lower neighbours, the lowest first.
+        let both: Vec<_> = [Some(0.2), Some(1.0), Some(0.1)]
+            .into_iter()
+            .map(|e| pose(model, e))
+            .collect();
+        assert_eq!(neighbour_plan(&both, &[true; 3])[1], vec![2, 0]);
+    }
+
+    #[test]
+    fn the_lower_fit_from_either_neighbour_wins() {
+        let model = default_model();
+        let mut poses: Vec<_> = [0.2, 1.0, 0.1]
+            .iter()
+            .map(|&e| pose(model, Some(e)))
+            .collect();
+        let aligned = [10, 11, 12];
+        // From frame 0's body the fit ends at 0.3, from frame 2's (the lower body) at 0.5.
+        let mut calls = 0;
+        let refitted = neighbour_starts(&mut poses, &aligned, 1, |plan, _| {
+            calls += 1;
+            Ok(plan
+                .iter()
+                .map(|i| match *i {
+                    Some(0) => Some((state(model, 0.3, 0.0), 0.3)),
+                    Some(2) => Some((state(model, 0.5, 0.0), 0.5)),
+                    _ => None,
+                })
+                .collect())
+        })
+        .unwrap();
+        let p = poses[1].as_ref().unwrap();
+        assert_eq!((refitted, calls), (1, 2));
+        assert_eq!((p.start, p.energy), (PoseStart::Neighbour(10), 0.3));
+        assert_eq!(p.energies.from_neighbour, Some(0.3));
     }
 
     #[test]
@@ -552,6 +625,17 @@ mod tests {
         assert!(!close.unwrap().restarted());
         assert!(!energies(None).unwrap().restarted());
         assert!(!energies(None).unwrap().alignment_astray());
+        // A neighbour's body that ends far lower tells as well.
+        let found = PoseEnergies {
+            from_neighbour: Some(0.9 / ALIGNMENT_ASTRAY_FACTOR),
+            ..held.unwrap()
+        };
+        assert!(found.alignment_astray());
+        let none_lower = PoseEnergies {
+            from_neighbour: Some(2.0),
+            ..held.unwrap()
+        };
+        assert!(!none_lower.alignment_astray());
         let astray = |frames: &[Option<PoseEnergies>]| alignments_astray(frames.iter().flatten());
         assert!(astray(&[lost, lost, held]));
         assert!(!astray(&[lost, held]));

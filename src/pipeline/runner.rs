@@ -248,23 +248,6 @@ pub fn fit_sequence_with(
                     })
                     .ok()
             })?;
-            let astray = alignments_astray(poses.iter().flatten().map(|p| &p.energies));
-            if astray {
-                rec.send(PipelineEvent::Note {
-                    stage: PipelineStage::Poses,
-                    frame: None,
-                    text: format!(
-                        "the fits from the automatic initialisation beat those from the cloth \
-                         alignments by far on most frames: the alignments do not follow the body \
-                         (wide clothing?){}",
-                        if options.fusion.beta == FusionBeta::Auto {
-                            "; the fusion shape holds beta at the per-frame fits' typical shape"
-                        } else {
-                            ""
-                        }
-                    ),
-                })?;
-            }
             // Frames left in a poor minimum start again from a neighbour's body (with the
             // restart only).
             let rounds = if options.poses.restart {
@@ -285,6 +268,23 @@ pub fn fit_sequence_with(
                     frame: None,
                     text: format!(
                         "{refitted} frame(s) fitted better from a neighbouring frame's body"
+                    ),
+                })?;
+            }
+            let astray = alignments_astray(poses.iter().flatten().map(|p| &p.energies));
+            if astray {
+                rec.send(PipelineEvent::Note {
+                    stage: PipelineStage::Poses,
+                    frame: None,
+                    text: format!(
+                        "the fits from the automatic initialisation or a neighbour's body beat \
+                         those from the cloth alignments by far on most frames: the alignments \
+                         do not follow the body (wide clothing?){}",
+                        if options.fusion.beta == FusionBeta::Auto {
+                            "; the fusion shape holds beta at the per-frame fits' typical shape"
+                        } else {
+                            ""
+                        }
                     ),
                 })?;
             }
