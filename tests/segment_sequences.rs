@@ -151,6 +151,62 @@ fn stray_colours_are_smoothed_away() {
 }
 
 #[test]
+fn a_hand_the_alignment_lost_is_skin_by_its_colour() {
+    // Frame 1's alignment leaves its right hand 30 cm in front of the scan's (as a wide
+    // skirt's all-skin alignment can): the scan's hand is out of the alignment's reach, so no
+    // vertex speaks for it, and its own colour makes it skin.
+    let model = default_model();
+    let frames = sequence(2);
+    let (input, mut alignments) = inputs(frames);
+    let parts = &model.data().parts;
+    let mut lost: Vec<DVec3> = frames[1].body.clone();
+    for (p, part) in lost.iter_mut().zip(parts) {
+        if *part == bodyfuse::model::Part::RightHand {
+            p.z += 0.3;
+        }
+    }
+    alignments[1] = &lost;
+    let s = segment_sequence(&input, &alignments, model, &SegmentOptions::default()).unwrap();
+    // The scan's right-hand skin points: nearest to a right-hand vertex of the true body.
+    let body = &frames[1].body;
+    let nearest = |q: DVec3, vertices: &[DVec3]| {
+        (0..vertices.len())
+            .min_by(|&a, &b| q.distance(vertices[a]).total_cmp(&q.distance(vertices[b])))
+            .unwrap()
+    };
+    let hand: Vec<usize> = (0..frames[1].scan.positions.len())
+        .filter(|&i| frames[1].scan.labels[i] == bodyfuse::synth::scanner::PointLabel::Skin as u8)
+        .filter(|&i| {
+            parts[nearest(frames[1].scan.positions[i], body)] == bodyfuse::model::Part::RightHand
+        })
+        .collect();
+    assert!(hand.len() > 50, "{} hand points", hand.len());
+    // Those out of the alignment's reach (farther than 5 cm from every vertex of it).
+    let out_of_reach: Vec<usize> = hand
+        .iter()
+        .copied()
+        .filter(|&i| {
+            let q = frames[1].scan.positions[i];
+            q.distance(lost[nearest(q, &lost)]) > 0.05
+        })
+        .collect();
+    let skin = out_of_reach
+        .iter()
+        .filter(|&&i| s.point_labels[1][i] == Label::Skin)
+        .count();
+    eprintln!(
+        "{} hand points, {} out of reach, {skin} of those skin",
+        hand.len(),
+        out_of_reach.len()
+    );
+    assert!(2 * out_of_reach.len() > hand.len());
+    assert!(skin as f64 > 0.95 * out_of_reach.len() as f64);
+    // The rest of the frame is labelled as well as before.
+    let sc = SegmentationScore::of(&s.point_labels[1], &frames[1].scan.labels);
+    assert!(sc.accuracy() > 0.98 && sc.skin_precision() > 0.97, "{sc:?}");
+}
+
+#[test]
 fn a_frame_without_colour_takes_its_neighbours_labels() {
     let frames = sequence(1);
     let (mut input, alignments) = inputs(frames);

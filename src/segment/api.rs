@@ -3,7 +3,8 @@
 //! smoothed over the alignment surface and over time; without colour everything is cloth.
 
 use super::appearance::{AppearanceModel, AppearanceOptions};
-use super::attach::{attach_sequence, Attachment};
+use super::attach::{attach_sequence, Attachment, UNATTACHED};
+use super::colour_space::srgb_to_lab;
 use super::colour_table::ColourTable;
 use super::error::SegmentError;
 use super::input::FrameColours;
@@ -28,14 +29,17 @@ pub struct SegmentOptions {
     pub appearance: AppearanceOptions,
     /// The MRF's pairwise weights.
     pub mrf: MrfWeights,
-    /// Points farther than this from the alignment's surface stay unattached and are cloth
-    /// (metres).
+    /// Points farther than this from the alignment's surface stay unattached (metres): they
+    /// take no part in learning or voting, and are cloth unless their own colour is sure they
+    /// are skin (`point_override.to_skin`).
     pub max_attach_distance: f64,
     /// Seed points (on face and hand vertices) must lie this close to the surface (metres),
     /// which keeps stray points and hair out of the skin model.
     pub max_seed_distance: f64,
-    /// Points farther than this from the surface (metres) are cloth whatever their colour: skin
-    /// lies on the alignment (stray points in the air, the floor, loose cloth do not).
+    /// Points farther than this from the surface (metres) are cloth unless their own colour is
+    /// sure they are skin (`point_override.to_skin`): skin lies on an alignment that follows the
+    /// body (stray points in the air, the floor, loose cloth do not), so a vertex's label says
+    /// nothing that far off, where only an alignment that lost a part of the body leaves skin.
     pub max_skin_distance: f64,
     /// Points less than this above the alignment's lowest point (metres, +Y up) are the floor:
     /// unattached and cloth, so they neither vote on the feet's labels nor turn skin there.
@@ -168,7 +172,7 @@ pub fn segment_sequence(
     let reason = if table.is_empty() {
         AllClothReason::NoColour
     } else {
-        match segment_by_colour(&attachments, &table, model, options)? {
+        match segment_by_colour(frames, &attachments, &table, model, options)? {
             Some(segmentation) => return Ok(segmentation),
             None => AllClothReason::NoSkinSeeds,
         }
@@ -179,6 +183,7 @@ pub fn segment_sequence(
 /// The colour path: appearance models from the seeds and samples, then MRF rounds (with
 /// refits in between). `None` when no skin model can be learned.
 fn segment_by_colour(
+    frames: &[FrameColours],
     attachments: &[Attachment],
     table: &ColourTable,
     model: &BodyModel,
@@ -202,6 +207,7 @@ fn segment_by_colour(
     };
     let edges = mesh_edges(model)?;
     let n = model.n_vertices();
+    let far = far_colours(frames, attachments);
     for round in 0.. {
         let odds: Vec<f32> = table
             .lab()
@@ -209,7 +215,13 @@ fn segment_by_colour(
             .map(|&lab| appearance.log_odds(lab) as f32)
             .collect();
         let log_odds: Vec<Vec<f32>> = (0..attachments.len())
-            .map(|k| table.per_point(&odds, k, f32::NAN))
+            .map(|k| {
+                let mut point_odds = table.per_point(&odds, k, f32::NAN);
+                for &(i, lab) in &far[k] {
+                    point_odds[i] = appearance.log_odds(lab) as f32;
+                }
+                point_odds
+            })
             .collect();
         let evidence: Vec<Vec<Option<f64>>> = attachments
             .iter()
@@ -253,6 +265,25 @@ fn segment_by_colour(
         appearance.refit(&with(true), &with(false), &options.appearance);
     }
     unreachable!("the last round returns")
+}
+
+/// Per frame, the CIELAB colours of the points left unattached for their distance (not the
+/// floor's), by point index: outside the colour table, since they neither teach the colour
+/// models nor vote, but their own colour may still make them skin ([`point_labels`]).
+fn far_colours(frames: &[FrameColours], attachments: &[Attachment]) -> Vec<Vec<(usize, DVec3)>> {
+    frames
+        .iter()
+        .zip(attachments)
+        .map(|(frame, a)| {
+            let Some(colours) = frame.colours else {
+                return Vec::new();
+            };
+            (0..a.vertex.len().min(colours.len()))
+                .filter(|&i| a.vertex[i] == UNATTACHED && a.distance[i].is_finite())
+                .map(|i| (i, srgb_to_lab(colours.rgb(i))))
+                .collect()
+        })
+        .collect()
 }
 
 /// Checks counts and options.

@@ -21,15 +21,17 @@ pub const UNATTACHED: u32 = u32::MAX;
 pub struct Attachment {
     /// Each point's vertex, or [`UNATTACHED`].
     pub vertex: Vec<u32>,
-    /// Each point's distance to the alignment's surface (metres; infinite when unattached).
+    /// Each point's distance to the alignment's surface (metres), also for the points left
+    /// unattached for being too far; infinite for the floor's and non-finite points.
     pub distance: Vec<f32>,
 }
 
 /// Attaches the points of every frame (`points[k]`) to that frame's alignment
 /// (`alignments[k]`, a mesh with `triangles`), leaving unattached the points farther than
-/// `max_distance` from the surface, lower than `floor_margin` above the alignment's lowest
-/// vertex (the floor; `None` keeps them), and non-finite ones. One surface index serves the whole
-/// sequence (refitted per frame); queries run in Morton order, results are in the points' order.
+/// `max_distance` from the surface (their distance is kept), lower than `floor_margin` above
+/// the alignment's lowest vertex (the floor; `None` keeps them), and non-finite ones. One
+/// surface index serves the whole sequence (refitted per frame); queries run in Morton order,
+/// results are in the points' order.
 pub fn attach_sequence(
     points: &[&[DVec3]],
     alignments: &[&[DVec3]],
@@ -77,13 +79,16 @@ fn attach_frame(
     let above_floor = |p: DVec3| floor.is_none_or(|h| p.y >= h);
     for (&i, c) in order.iter().zip(&closest) {
         let point = points[i as usize];
-        if let Some(c) = c.filter(|c| c.distance_squared <= limit && above_floor(point)) {
+        let Some(c) = c.filter(|_| above_floor(point)) else {
+            continue;
+        };
+        distance[i as usize] = c.distance() as f32;
+        if c.distance_squared <= limit {
             let corners = triangles[c.triangle as usize];
             let b = c.barycentric.to_array();
             // The heaviest corner (the first on ties).
             let heaviest = (1..3).fold(0, |best, j| if b[j] > b[best] { j } else { best });
             vertex[i as usize] = corners[heaviest];
-            distance[i as usize] = c.distance() as f32;
         }
     }
     Attachment { vertex, distance }
@@ -109,12 +114,15 @@ mod tests {
         let both = [points.as_slice(), points.as_slice()];
         let a = attach_sequence(&both, &[&square, &moved], &triangles, 0.5, None).unwrap();
         assert_eq!(a[0].vertex, vec![1, 0, UNATTACHED, UNATTACHED, 3]);
-        assert!((a[0].distance[0] - 0.1).abs() < 1e-6 && a[0].distance[2].is_infinite());
+        assert!((a[0].distance[0] - 0.1).abs() < 1e-6);
+        // Too far to attach, with its distance kept (to the corner (1, 1, 0)); NaN has none.
+        assert!((a[0].distance[2] - 57f32.sqrt()).abs() < 1e-5 && a[0].distance[3].is_infinite());
         // Frame 1's square is a metre up: everything is too far.
         assert!(a[1].vertex.iter().all(|&v| v == UNATTACHED));
         // A floor at the square's lowest corner (y = 0) plus 0.1: points below it are left out.
         let a = attach_sequence(&[&points], &[&square], &triangles, 0.5, Some(0.1)).unwrap();
         assert_eq!(a[0].vertex, vec![UNATTACHED, 0, UNATTACHED, UNATTACHED, 3]);
+        assert!(a[0].distance[0].is_infinite() && a[0].distance[2].is_finite());
         let bad = [DVec3::ZERO, DVec3::INFINITY, DVec3::X, DVec3::Y];
         assert!(matches!(
             attach_sequence(&both, &[&square, &bad], &triangles, 0.5, None),

@@ -2,8 +2,11 @@
 //! attached to, unless its own colour contradicts that label with confidence (thin features the
 //! alignment's resolution cannot follow: a hem line, a stray point on the floor by a bare foot).
 //! The bar is lower towards cloth than towards skin: a cloth point taken for skin pulls the body
-//! onto the cloth (Eq. 3), a skin point taken for cloth only loses its tight fit. Unattached
-//! points, and points farther from their vertex than skin can be, are cloth.
+//! onto the cloth (Eq. 3), a skin point taken for cloth only loses its tight fit. Points the
+//! alignment does not reach (unattached for their distance, or farther from it than skin lies on
+//! an alignment that follows the body) are cloth unless their own colour is sure they are skin:
+//! there the alignment has lost a part of the body (an arm a wide skirt's alignment left 30 cm
+//! away) and only the colour tells. The floor's points and points without colour are cloth.
 
 use super::attach::{Attachment, UNATTACHED};
 use super::label::Label;
@@ -28,8 +31,9 @@ impl Default for PointOverride {
 
 /// Point labels of one frame from its vertex labels. `attachment` comes from
 /// [`super::attach::attach_sequence`]; `log_odds` (skin-minus-cloth, nats; NaN or absent where the
-/// point has no colour) overrides the vertex label past the `thresholds`; points farther than
-/// `max_skin_distance` from their vertex are cloth.
+/// point has no colour) overrides the vertex label past the `thresholds`; points unattached or
+/// farther than `max_skin_distance` from the surface are cloth unless their log-odds pass
+/// `thresholds.to_skin` (never for the floor's, whose distance is infinite).
 pub fn point_labels(
     attachment: &Attachment,
     vertex_labels: &[Label],
@@ -43,14 +47,19 @@ pub fn point_labels(
         .zip(&attachment.distance)
         .enumerate()
         .map(|(i, (&v, &d))| {
+            let odds = log_odds.and_then(|l| l.get(i)).map(|&x| x as f64);
+            let sure_skin = odds.is_some_and(|x| x > thresholds.to_skin);
             if v == UNATTACHED || d as f64 > max_skin_distance {
-                return Label::Cloth;
+                return if sure_skin && d.is_finite() {
+                    Label::Skin
+                } else {
+                    Label::Cloth
+                };
             }
-            let label = vertex_labels.get(v as usize).copied().unwrap_or_default();
-            match log_odds.and_then(|l| l.get(i)).map(|&x| x as f64) {
-                Some(x) if x > thresholds.to_skin => Label::Skin,
+            match odds {
+                _ if sure_skin => Label::Skin,
                 Some(x) if x < -thresholds.to_cloth => Label::Cloth,
-                _ => label,
+                _ => vertex_labels.get(v as usize).copied().unwrap_or_default(),
             }
         })
         .collect()
@@ -85,5 +94,15 @@ mod tests {
         far.distance[0] = 2.0;
         let labels = point_labels(&far, &vertex_labels, None, t, 1.0);
         assert_eq!(labels[0], Cloth);
+        // Out of the alignment's reach (too far to attach, or farther than skin lies): the
+        // colour alone decides, and only a sure skin colour makes skin; the floor's points
+        // (infinite distance, point 3 before) stay cloth whatever their colour.
+        far.distance[3] = 0.5;
+        let odds = [30.0, 30.0, 9.0, 30.0, 0.0, 0.0];
+        let labels = point_labels(&far, &vertex_labels, Some(&odds), t, 1.0);
+        assert_eq!(labels[..4], [Skin, Skin, Skin, Skin]);
+        let odds = [9.0, 30.0, 9.0, 9.0, 0.0, 0.0];
+        let labels = point_labels(&far, &vertex_labels, Some(&odds), t, 1.0);
+        assert_eq!(labels[..4], [Cloth, Skin, Skin, Cloth]);
     }
 }
