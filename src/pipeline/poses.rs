@@ -322,7 +322,8 @@ pub fn neighbour_starts(
         if plans.iter().all(Vec::is_empty) {
             break;
         }
-        // Each frame's lowest fit over its planned neighbours, and the neighbour it came from.
+        // Each frame's lowest fit over its planned neighbours (two at most), and the neighbour
+        // it came from.
         let mut best: Vec<Option<(FitState, f64, usize)>> = vec![None; poses.len()];
         for rank in 0..2 {
             let plan: Vec<Option<usize>> = plans.iter().map(|p| p.get(rank).copied()).collect();
@@ -505,18 +506,8 @@ mod tests {
         // Frame 2 takes frame 1 (0.1) over frame 3 (no pose); frame 5's 0.45 is not clearly
         // lower than frame 4's 0.5.
         let plan = neighbour_plan(&poses, &fresh);
-        let none: Vec<usize> = Vec::new();
-        assert_eq!(
-            plan,
-            [
-                vec![1],
-                none.clone(),
-                vec![1],
-                none.clone(),
-                none.clone(),
-                none.clone()
-            ]
-        );
+        let planned: Vec<&[usize]> = plan.iter().map(Vec::as_slice).collect();
+        assert_eq!(planned, [&[1][..], &[], &[1], &[], &[], &[]]);
         // Only neighbours that changed in the last round count.
         let mut stale = fresh.clone();
         stale[1] = false;
