@@ -107,8 +107,8 @@ pub struct Segmentation {
     /// in all-cloth mode).
     pub vertex_confidence: Vec<Vec<f32>>,
     /// Per frame, the alignment vertex each point is attached to (the heaviest corner of the
-    /// closest triangle), or [`UNATTACHED`](super::attach::UNATTACHED); empty per frame when
-    /// everything is cloth because of the options or the missing colours (nothing to carry).
+    /// closest triangle), or [`UNATTACHED`]; empty per frame when everything is cloth because
+    /// of the options or the missing colours (nothing to carry).
     pub point_vertices: Vec<Vec<u32>>,
     /// Colour or all-cloth.
     pub mode: SegmentMode,
