@@ -9,6 +9,7 @@
 mod segment_common;
 
 use bodyfuse::eval::{vertex_majority_agreement, SegmentationScore};
+use bodyfuse::geometry::VertexIndex;
 use bodyfuse::model::default_model::default_model;
 use bodyfuse::segment::*;
 use bodyfuse::synth::scanner::ScannerConfig;
@@ -167,28 +168,27 @@ fn a_hand_the_alignment_lost_is_skin_by_its_colour() {
     }
     alignments[1] = &lost;
     let s = segment_sequence(&input, &alignments, model, &SegmentOptions::default()).unwrap();
-    // The scan's right-hand skin points: nearest to a right-hand vertex of the true body.
-    let body = &frames[1].body;
-    let nearest = |q: DVec3, vertices: &[DVec3]| {
-        (0..vertices.len())
-            .min_by(|&a, &b| q.distance(vertices[a]).total_cmp(&q.distance(vertices[b])))
+    // Each scan point's nearest vertex of the true body and of the alignment that lost the hand.
+    let points = &frames[1].scan.positions;
+    let nearest = |vertices: &[DVec3]| {
+        let mut found = vec![None; points.len()];
+        VertexIndex::new(vertices)
             .unwrap()
+            .nearest_vertices(points, &mut found);
+        found.into_iter().map(|n| n.unwrap()).collect::<Vec<_>>()
     };
-    let hand: Vec<usize> = (0..frames[1].scan.positions.len())
+    let (on_body, on_lost) = (nearest(&frames[1].body), nearest(&lost));
+    // The scan's right-hand skin points: nearest to a right-hand vertex of the true body.
+    let hand: Vec<usize> = (0..points.len())
         .filter(|&i| frames[1].scan.labels[i] == bodyfuse::synth::scanner::PointLabel::Skin as u8)
-        .filter(|&i| {
-            parts[nearest(frames[1].scan.positions[i], body)] == bodyfuse::model::Part::RightHand
-        })
+        .filter(|&i| parts[on_body[i].vertex as usize] == bodyfuse::model::Part::RightHand)
         .collect();
     assert!(hand.len() > 50, "{} hand points", hand.len());
     // Those out of the alignment's reach (farther than 5 cm from every vertex of it).
     let out_of_reach: Vec<usize> = hand
         .iter()
         .copied()
-        .filter(|&i| {
-            let q = frames[1].scan.positions[i];
-            q.distance(lost[nearest(q, &lost)]) > 0.05
-        })
+        .filter(|&i| on_lost[i].distance_squared > 0.05 * 0.05)
         .collect();
     let skin = out_of_reach
         .iter()

@@ -48,19 +48,16 @@ pub fn point_labels(
         .enumerate()
         .map(|(i, (&v, &d))| {
             let odds = log_odds.and_then(|l| l.get(i)).map(|&x| x as f64);
-            let sure_skin = odds.is_some_and(|x| x > thresholds.to_skin);
-            if v == UNATTACHED || d as f64 > max_skin_distance {
-                return if sure_skin && d.is_finite() {
-                    Label::Skin
-                } else {
-                    Label::Cloth
-                };
+            // A sure skin colour wins wherever the point is, but on the floor (infinite
+            // distance; attached points always have a finite one).
+            if odds.is_some_and(|x| x > thresholds.to_skin) && d.is_finite() {
+                return Label::Skin;
             }
-            match odds {
-                _ if sure_skin => Label::Skin,
-                Some(x) if x < -thresholds.to_cloth => Label::Cloth,
-                _ => vertex_labels.get(v as usize).copied().unwrap_or_default(),
+            let out_of_reach = v == UNATTACHED || d as f64 > max_skin_distance;
+            if out_of_reach || odds.is_some_and(|x| x < -thresholds.to_cloth) {
+                return Label::Cloth;
             }
+            vertex_labels.get(v as usize).copied().unwrap_or_default()
         })
         .collect()
 }
