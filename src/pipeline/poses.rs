@@ -295,13 +295,13 @@ pub fn neighbour_plan(poses: &[Option<BodyPose>], fresh: &[bool]) -> Vec<Vec<usi
 /// Refits frames from their neighbours' bodies (not in the paper): in up to `rounds` rounds, each
 /// frame whose neighbours ended with a clearly lower energy ([`neighbour_plan`]) is fitted again
 /// from each of those bodies, and the lowest final energy, if below [`RESTART_GAIN`] times its
-/// own, replaces its body. Both neighbours are tried, not only the lower: the lower may stand
-/// in another pose (12 x 40k skirt, tilt twist: frame 4 stands as frame 3 to 16 mm at every
-/// joint, frame 5's wrist 389 mm away; the fit from frame 5's body, the lower, ended 15 times
-/// above frame 3's energy).
+/// own, replaces its body.
 /// A wide skirt leaves the automatic initialisation in a poor minimum on some frames (12 x 40k,
 /// hips: energies 0.4-2.1 against 0.04-0.2 on the frames it fitted well), and the next frame's
-/// body is a far better start. `round(plan, poses)` fits, independently, every frame `j` with
+/// body is a far better start. Both neighbours are tried, not only the lower: the lower may
+/// stand in another pose (12 x 40k skirt, tilt twist: frame 4 stands as frame 3 to 16 mm at
+/// every joint, frame 5's wrist 389 mm away; the fit from frame 5's body, the lower, ended 15
+/// times above frame 3's energy). `round(plan, poses)` fits, independently, every frame `j` with
 /// `plan[j] == Some(i)` from frame `i`'s body ([`body_pose_from`]), giving its state and final
 /// energy (`None` where it did not or failed); it is called once for each frame's lowest
 /// neighbour and once more for the second where there is one. `aligned` holds the frames'

@@ -248,7 +248,7 @@ pub fn fit_sequence_with(
                     })
                     .ok()
             })?;
-            // Frames left in a poor minimum start again from a neighbour's body (with the
+            // Frames left in a poor minimum start again from their neighbours' bodies (with the
             // restart only).
             let rounds = if options.poses.restart {
                 options.poses.neighbour_rounds
