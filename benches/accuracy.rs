@@ -11,7 +11,7 @@
 //! [--points P] [--threads N] [--seed S] [--no-single] [--no-colour] [--no-all-cloth] [--keep-floor]
 //! [--footwear auto|shoes|barefoot] [--restart never|poor|always] [--no-recovery] [--no-pose-restart] [--pose-guard off|all-cloth|always] [--pose-guard-weight W]
 //! [--pose-guard-slack METRES] [--alignment-rounds N]
-//! [--restart-facings N] [--model-only-points N] [--model-only-iterations N]
+//! [--restart-facings N] [--restart-coarse-iterations N] [--model-only-points N] [--model-only-iterations N]
 //! [--shape-inertia W] [--fusion-fit W] [--poses-fit W] [--fusion-shape-prior W]
 //! [--fusion-skin-consistency MM] [--fusion-beta auto|fitted|poses] [--tracking-coupling W]
 //! [--json PATH]`
@@ -66,6 +66,7 @@ struct Args {
     pose_guard_slack: Option<f64>,
     alignment_rounds: Option<usize>,
     restart_facings: Option<usize>,
+    restart_coarse_iterations: Option<usize>,
     shape_inertia: Option<f64>,
     fusion_fit: Option<f64>,
     poses_fit: Option<f64>,
@@ -100,6 +101,7 @@ fn parse_args() -> Args {
         pose_guard_slack: None,
         alignment_rounds: None,
         restart_facings: None,
+        restart_coarse_iterations: None,
         shape_inertia: None,
         fusion_fit: None,
         poses_fit: None,
@@ -142,6 +144,9 @@ fn parse_args() -> Args {
             "--pose-guard-slack" => a.pose_guard_slack = Some(value().parse().expect("metres")),
             "--alignment-rounds" => a.alignment_rounds = Some(value().parse().expect("N")),
             "--restart-facings" => a.restart_facings = Some(value().parse().expect("N")),
+            "--restart-coarse-iterations" => {
+                a.restart_coarse_iterations = Some(value().parse().expect("N"))
+            }
             "--shape-inertia" => a.shape_inertia = Some(value().parse().expect("W")),
             "--fusion-fit" => a.fusion_fit = Some(value().parse().expect("W")),
             "--poses-fit" => a.poses_fit = Some(value().parse().expect("W")),
@@ -296,6 +301,9 @@ fn run_pipeline(
     if let Some(n) = args.restart_facings {
         options.alignment.restart_facings = n;
     }
+    if let Some(n) = args.restart_coarse_iterations {
+        options.alignment.restart_coarse_iterations = n;
+    }
     if let Some(w) = args.fusion_fit {
         options.fusion.fit_weight = Some(w);
     }
@@ -397,6 +405,7 @@ fn main() {
         "pose_guard": args.pose_guard,
         "pose_guard_weight": args.pose_guard_weight, "pose_guard_slack": args.pose_guard_slack,
         "alignment_rounds": args.alignment_rounds, "restart_facings": args.restart_facings,
+        "restart_coarse_iterations": args.restart_coarse_iterations,
         "shape_inertia": args.shape_inertia,
         "fusion_fit": args.fusion_fit,
         "poses_fit": args.poses_fit,

@@ -22,9 +22,9 @@ use super::progress::{EventSink, FitRelay, PipelineEvent, PipelineStage};
 use crate::fit::footwear::{Ground, SHOE_SOLE};
 use crate::fit::progress::Stopwatch;
 use crate::fit::{
-    decide_footwear, facing_yaw, initialise, minimize, Energies, FitError, FitScan, FitStage,
-    FitState, Footwear, FreeVariables, InitOptions, Objective, Problem, ScanAgreement,
-    SolverOptions, Workspace,
+    decide_footwear, initialise, minimize, Energies, FitError, FitScan, FitStage, FitState,
+    Footwear, FreeVariables, InitOptions, Objective, Problem, ScanAgreement, SolverOptions,
+    Workspace,
 };
 use crate::geometry::SurfaceIndex;
 use crate::model::shape::shaped_vertices;
@@ -296,10 +296,8 @@ fn from_previous(
     let mut kind = AlignmentStart::Previous;
     if restart {
         let init = InitOptions {
-            yaw_hypotheses: o.restart_facings.max(1),
-            yaw_offset: facing_yaw(prev),
             crouch: false,
-            ..InitOptions::default()
+            ..o.restart_init(prev)
         };
         // A failed restart fails the start: that is what rejects a scan of no person (a
         // board, which the free-form template could still wrap). A scan of part of the body

@@ -5,8 +5,8 @@ use super::fusion_scan::FusionScanOptions;
 use super::pose_guard::PoseGuard;
 use crate::fit::footwear::Ground;
 use crate::fit::{
-    AgreementLimits, FitScan, FloorOptions, Footwear, RobustScales, SkinWeightOptions,
-    SolverOptions, Weights,
+    facing_yaw, AgreementLimits, FitScan, FitState, FloorOptions, Footwear, InitOptions,
+    RobustScales, SkinWeightOptions, SolverOptions, Weights,
 };
 use crate::io::convention::{Choice, Units, UpAxis};
 
@@ -239,6 +239,14 @@ pub struct AlignmentOptions {
     /// (`InitOptions::yaw_offset`); the first frame and a re-initialisation try the
     /// initialisation's own.
     pub restart_facings: usize,
+    /// Most iterations of the restarts' coarse-pose fit (its scan-to-model part,
+    /// `InitOptions::coarse_iterations`), in the alignment and in the poses stage; 30, the
+    /// initialisation's own. Under a wide skirt that fit runs to its cap on nearly every
+    /// frame while the legs spread into the skirt (every point is skin there); elsewhere it
+    /// mostly ends within 1-9 iterations, but an arm that swings into place does so after
+    /// 12-15 slow ones. 10 made the skirt's alignment faster and its fits better but the
+    /// t-shirt's all-cloth fits worse (`docs/pipeline.md`, "The restarts' coarse pose").
+    pub restart_coarse_iterations: usize,
     /// Solver limits of a round's pose step.
     pub pose_solver: SolverOptions,
     /// Solver limits of a round's template step.
@@ -282,11 +290,26 @@ impl Default for AlignmentOptions {
             restart: Restart::Always,
             recovery: Some(Recovery::default()),
             restart_facings: 1,
+            restart_coarse_iterations: 30,
             pose_solver: limits(3),
             template_solver: limits(3),
             max_median_distance: 0.01,
             check_points: 3000,
             shape_inertia: 0.0,
+        }
+    }
+}
+
+impl AlignmentOptions {
+    /// The automatic initialisation of a restart (the alignment's and the poses stage's): the
+    /// [`Self::restart_facings`] facings from `previous`'s and a coarse-pose fit of at most
+    /// [`Self::restart_coarse_iterations`].
+    pub fn restart_init(&self, previous: &FitState) -> InitOptions {
+        InitOptions {
+            yaw_hypotheses: self.restart_facings.max(1),
+            yaw_offset: facing_yaw(previous),
+            coarse_iterations: self.restart_coarse_iterations,
+            ..InitOptions::default()
         }
     }
 }
@@ -658,6 +681,35 @@ mod tests {
         }
         let err = "free".parse::<FusionBeta>().unwrap_err();
         assert!(err.contains("\"free\"") && err.contains("expected auto, fitted or poses"));
+    }
+
+    #[test]
+    fn restarts_start_from_the_previous_facing_with_their_own_budget() {
+        let model = crate::model::default_model::default_model();
+        let mut previous = FitState::rest(model);
+        previous.pose.rotations[0] = glam::DVec3::new(0.0, 1.2, 0.0);
+        let options = AlignmentOptions {
+            restart_facings: 3,
+            restart_coarse_iterations: 7,
+            ..AlignmentOptions::default()
+        };
+        let init = options.restart_init(&previous);
+        assert_eq!(init.yaw_hypotheses, 3);
+        assert!((init.yaw_offset - 1.2).abs() < 1e-12);
+        assert_eq!(init.coarse_iterations, 7);
+        assert_eq!(
+            init.hypothesis_points,
+            InitOptions::default().hypothesis_points
+        );
+        let none = AlignmentOptions {
+            restart_facings: 0,
+            ..AlignmentOptions::default()
+        };
+        assert_eq!(none.restart_init(&previous).yaw_hypotheses, 1);
+        assert_eq!(
+            AlignmentOptions::default().restart_coarse_iterations,
+            InitOptions::default().coarse_iterations
+        );
     }
 
     #[test]

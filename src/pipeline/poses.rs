@@ -18,8 +18,8 @@ use super::options::PipelineOptions;
 use super::progress::FitRelay;
 use crate::fit::scan::median;
 use crate::fit::{
-    facing_yaw, initialise, minimize, FitError, FitScan, FitStage, FitState, FreeVariables,
-    InitOptions, Objective, Problem, Workspace,
+    initialise, minimize, FitError, FitScan, FitStage, FitState, FreeVariables, Objective, Problem,
+    Workspace,
 };
 use crate::model::parts::is_arm_joint;
 use crate::model::BodyModel;
@@ -234,11 +234,7 @@ pub fn body_pose(
     // The same problem from a start that owes nothing to the alignment but its facing (not what
     // an alignment loses under cloth; `AlignmentOptions::restart_facings`, as its own restart).
     // A failed initialisation leaves the alignment's fit standing.
-    let init = InitOptions {
-        yaw_hypotheses: options.alignment.restart_facings.max(1),
-        yaw_offset: facing_yaw(&frame.alignment.state),
-        ..InitOptions::default()
-    };
+    let init = options.alignment.restart_init(&frame.alignment.state);
     match initialise(model, &problem.scan, &init, &mut ws, relay) {
         Ok((mut fresh, _)) => {
             let mut energy = problem.solve(model, options, &mut fresh, &mut ws, relay)?;
