@@ -318,14 +318,12 @@ pub fn neighbour_starts(
         if plans.iter().all(Vec::is_empty) {
             break;
         }
-        // Each frame's lowest fit over its planned neighbours (two at most), and the neighbour
-        // it came from.
+        // Each frame's lowest fit over its planned neighbours, and the neighbour it came from:
+        // one round call per rank (a frame has two neighbours at most).
         let mut best: Vec<Option<(FitState, f64, usize)>> = vec![None; poses.len()];
-        for rank in 0..2 {
+        let ranks = plans.iter().map(Vec::len).max().unwrap_or(0);
+        for rank in 0..ranks {
             let plan: Vec<Option<usize>> = plans.iter().map(|p| p.get(rank).copied()).collect();
-            if plan.iter().all(Option::is_none) {
-                break;
-            }
             let fits = round(&plan, poses)?;
             for ((best, fit), i) in best.iter_mut().zip(fits).zip(&plan) {
                 if let (Some((state, energy)), Some(i)) = (fit, *i) {
