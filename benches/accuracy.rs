@@ -9,7 +9,7 @@
 //!
 //! `cargo bench --bench accuracy -- [--quick] [--outfits a,b] [--motions a,b] [--frames N]
 //! [--points P] [--threads N] [--seed S] [--no-single] [--no-colour] [--no-all-cloth] [--keep-floor]
-//! [--footwear auto|shoes|barefoot] [--restart never|poor|always] [--no-recovery] [--no-pose-restart] [--pose-guard off|all-cloth|always] [--pose-guard-weight W]
+//! [--footwear auto|shoes|barefoot] [--restart never|poor|helping|always] [--no-recovery] [--no-pose-restart] [--pose-guard off|all-cloth|always] [--pose-guard-weight W]
 //! [--pose-guard-slack METRES] [--alignment-rounds N]
 //! [--restart-facings N] [--restart-coarse-iterations N] [--model-only-points N] [--model-only-iterations N]
 //! [--shape-inertia W] [--fusion-fit W] [--poses-fit W] [--fusion-shape-prior W]
@@ -19,9 +19,11 @@
 //! soccer and shortlong, hips, 8 frames of 30,000 points. `--no-colour` / `--no-all-cloth`: skip
 //! the run with colour / all cloth (the seconds columns then come from the other). `--keep-floor`: fit the scans' floor
 //! points (as cloth) instead of dropping them. `--restart`: when a frame's alignment also starts
-//! from the automatic initialisation (`AlignmentOptions::restart`; default `always`; `poor`:
-//! only when the start from the previous pose leaves under 95 % within 30 mm or a median over
-//! 6 mm). `--no-recovery`: no pose-only start after a large pose change
+//! from the automatic initialisation (`AlignmentOptions::restart`; default `helping`: after a
+//! restart that lost by over 2 %, the next waits until the start energy rises over 1.02 times
+//! the previous frame's; `always`: every
+//! frame; `poor`: only when the start from the previous pose leaves under 95 % within 30 mm or a
+//! median over 6 mm). `--no-recovery`: no pose-only start after a large pose change
 //! (`AlignmentOptions::recovery`). `--no-pose-restart`: the model-only poses fitted from the
 //! alignment alone (`PoseOptions::restart`). `--pose-guard`: where the pose steps are kept on the scan (`PipelineOptions::pose_guard`;
 //! default `all-cloth`: in steps without skin points). The table goes to stdout, the JSON to
@@ -268,7 +270,8 @@ fn run_pipeline(
         options.floor = None;
     }
     match args.restart.as_deref() {
-        None | Some("always") => {}
+        None | Some("helping") => {}
+        Some("always") => options.alignment.restart = Restart::Always,
         Some("never") => options.alignment.restart = Restart::Never,
         Some("poor") => {
             options.alignment.restart = Restart::WhenPoor(AgreementLimits {
@@ -277,7 +280,7 @@ fn run_pipeline(
                 near: 0.03,
             })
         }
-        Some(other) => panic!("--restart never|poor|always, not {other}"),
+        Some(other) => panic!("--restart never|poor|helping|always, not {other}"),
     }
     options.poses.restart = args.pose_restart;
     if !args.recovery {

@@ -180,6 +180,13 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
         assert_eq!(limits["near_mm"], 50.0, "{limits}");
     }
     assert_eq!(p["tracking"]["check_points"], 3000, "{p}");
+    // The second frame's alignment also started from the initialisation (the default restart
+    // runs after an initialised frame); the first had no restart.
+    assert_eq!(p["alignment"]["restart"]["mode"], "helping", "{p}");
+    assert_eq!(p["alignment"]["restart"]["energy_ratio"], 1.02, "{p}");
+    assert!(fitted["alignment"]["restart_energy"].is_null(), "{fitted}");
+    let second = &json["frames"][1]["alignment"];
+    assert!(second["restart_energy"].is_f64(), "{second}");
     // The model-only poses were fitted from the alignments alone, as asked.
     assert_eq!(p["poses"]["restart"], false, "{p}");
     assert_eq!(json["poses"]["alignments_astray"], false, "{json}");

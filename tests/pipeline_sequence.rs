@@ -19,7 +19,7 @@ use bodyfuse::pipeline::tracking::{fallback_body, track_frame, Tracking};
 use bodyfuse::pipeline::{
     fit_sequence, fusion_shape, prepare_input, AlignmentStart, BodyPose, FrameSelection,
     FrameStatus, NoPipelineProgress, PipelineEvent, PipelineOptions, PipelineStage, PoseStart,
-    Recovery, ScanSequence, SequenceResult,
+    Recovery, Restart, ScanSequence, SequenceResult,
 };
 use bodyfuse::synth::SynthConfig;
 use glam::DVec3;
@@ -57,6 +57,7 @@ fn colour_segmentation_gives_accurate_detailed_bodies() {
     let model = default_model();
     let r = colour_fit();
     assert_eq!(r.segmentation_mode, "colour");
+    assert_restarts_follow_the_rule(r);
     assert!(r.skin_fraction > 0.05, "skin {:.3}", r.skin_fraction);
     // With skin points Eq. 7 carries the weak shape prior; all cloth, none.
     assert_eq!(
@@ -210,6 +211,43 @@ fn alignments_that_fill_a_skirt_are_found_astray() {
     );
 }
 
+/// Every alignment started as the default `Restart::WhileItHelps` says (`Restart::wanted` on
+/// the frame before's record): its restart was skipped (`Previous`) only where the rule waits,
+/// and ran where the start from the previous pose won over it. Returns how many were skipped.
+fn assert_restarts_follow_the_rule(result: &SequenceResult) -> usize {
+    let rule = PipelineOptions::default().alignment.restart;
+    assert!(matches!(rule, Restart::WhileItHelps { .. }), "{rule:?}");
+    let aligned: Vec<_> = result
+        .frames
+        .iter()
+        .filter_map(|f| f.alignment.as_ref())
+        .collect();
+    let mut skipped = 0;
+    for pair in aligned.windows(2) {
+        let (before, after) = (pair[0], pair[1]);
+        let starts = (before.start_record(), after.start_record());
+        // Where the start from the previous pose won (or the restart was skipped), its energy
+        // is the start energy, the one the rule read.
+        let wanted = rule
+            .wanted(before.start_record(), after.start_energy, |_| {
+                unreachable!("only WhenPoor measures the agreement")
+            })
+            .unwrap();
+        match after.start {
+            AlignmentStart::Previous => {
+                assert!(!wanted && after.restart_energy.is_none(), "{starts:?}");
+                skipped += 1;
+            }
+            AlignmentStart::PreviousOverRestart => {
+                assert!(wanted && after.restart_energy.is_some(), "{starts:?}")
+            }
+            AlignmentStart::Restarted => assert!(after.restart_energy.is_some(), "{starts:?}"),
+            _ => {}
+        }
+    }
+    skipped
+}
+
 /// Three frames of a skirt's hips (12 frames of 20k points): the automatic initialisation leaves
 /// the middle frame's legs in a poor minimum, 66 mm from the truth. Fitted again from a
 /// neighbouring frame's body, which ended far lower, it finds them.
@@ -227,6 +265,10 @@ fn a_frame_in_a_poor_minimum_starts_again_from_its_neighbour() {
         fit_sequence(model, truth.sequence(), &options, &mut NoPipelineProgress).unwrap()
     };
     let (with, without) = (fit(NEIGHBOUR_ROUNDS), fit(0));
+    // Under the skirt the restart's model-only body loses clearly, and the next one waits.
+    let skipped = assert_restarts_follow_the_rule(&with);
+    eprintln!("skirt hips: {skipped} alignment restarts skipped");
+    assert!(skipped > 0, "no restart skipped under the skirt");
     let starts: Vec<PoseStart> = with
         .frames
         .iter()

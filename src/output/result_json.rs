@@ -8,7 +8,7 @@ use crate::io::convention::{Choice, Decided};
 use crate::model::{BodyModel, Pose, PosedBody, Template};
 use crate::output::fusion_scan_ply::colour_scale_mm;
 use crate::pipeline::input::to_file;
-use crate::pipeline::{FrameResult, FrameStatus, PoseStart, SequenceResult};
+use crate::pipeline::{FrameResult, FrameStatus, PoseStart, Restart, SequenceResult};
 use serde_json::{json, Value};
 
 /// The `format` field.
@@ -39,6 +39,18 @@ fn agreement(a: &ScanAgreement, limits: &AgreementLimits) -> Value {
 fn limits(l: &AgreementLimits) -> Value {
     json!({"max_median_distance_mm": l.max_median_distance * 1e3,
            "min_coverage": l.min_coverage, "near_mm": l.near * 1e3})
+}
+
+/// The alignment's restart rule ([`Restart`]).
+fn restart(r: &Restart) -> Value {
+    match r {
+        Restart::Never => json!({"mode": "never"}),
+        Restart::Always => json!({"mode": "always"}),
+        Restart::WhenPoor(l) => json!({"mode": "poor", "limits": limits(l)}),
+        Restart::WhileItHelps { energy_ratio } => {
+            json!({"mode": "helping", "energy_ratio": energy_ratio})
+        }
+    }
 }
 
 fn pose(p: &Pose) -> (Value, Value) {
@@ -113,6 +125,7 @@ fn frame(model: &BodyModel, r: &SequenceResult, f: &FrameResult) -> Value {
         v["alignment"] = json!({
             "start": a.start.name(),
             "start_energy": a.start_energy,
+            "restart_energy": a.restart_energy,
             "median_distance_mm": a.median_distance * 1e3,
             "feet_gap_mm": a.feet_gap.map(|g| g * 1e3),
             "energies": energies(&a.energies),
@@ -192,6 +205,7 @@ pub fn result_json(model: &BodyModel, r: &SequenceResult) -> Value {
             "model_only_solver": solver(&o.alignment.model_only_solver),
             "subsample": o.alignment.subsample, "rounds": o.alignment.rounds,
             "first_rounds": o.alignment.first_rounds, "alternate": o.alignment.alternate,
+            "restart": restart(&o.alignment.restart),
             "restart_facings": o.alignment.restart_facings,
             "pose_solver": solver(&o.alignment.pose_solver),
             "template_solver": solver(&o.alignment.template_solver),

@@ -17,7 +17,7 @@
 
 use super::error::PipelineError;
 use super::input::InputFrame;
-use super::options::{PipelineOptions, Recovery, Restart};
+use super::options::{PipelineOptions, Recovery};
 use super::progress::{EventSink, FitRelay, PipelineEvent, PipelineStage};
 use crate::fit::footwear::{Ground, SHOE_SOLE};
 use crate::fit::progress::Stopwatch;
@@ -40,10 +40,10 @@ pub enum AlignmentStart {
     /// From the previous aligned frame.
     Previous,
     /// From the previous aligned frame, whose model-only fit won over the automatic
-    /// initialisation's ([`Restart`]).
+    /// initialisation's ([`Restart`](super::Restart)).
     PreviousOverRestart,
     /// From the automatic initialisation's model-only fit, which won over the one from the
-    /// previous frame ([`Restart`]).
+    /// previous frame ([`Restart`](super::Restart)).
     Restarted,
     /// From a pose-only fit from the previous frame's pose with its shape held ([`Recovery`]),
     /// which won over the other starts.
@@ -66,6 +66,17 @@ impl AlignmentStart {
     }
 }
 
+/// How a frame's alignment started, as the next frame's [`Restart`](super::Restart) reads it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StartRecord {
+    /// How it was started.
+    pub kind: AlignmentStart,
+    /// The winning model-only fit's energy ([`FrameAlignment::start_energy`]).
+    pub energy: f64,
+    /// The restart's energy where one ran ([`FrameAlignment::restart_energy`]).
+    pub restart_energy: Option<f64>,
+}
+
 /// One frame's cloth alignment.
 #[derive(Clone, Debug)]
 pub struct FrameAlignment {
@@ -82,6 +93,9 @@ pub struct FrameAlignment {
     /// Energy of the model-only fit that started it (the alignment's objective on its
     /// subsample): what the next frame's start is compared with ([`Recovery`]).
     pub start_energy: f64,
+    /// Energy of the restart's model-only fit where one ran (won or lost), on the same
+    /// subsample: what [`Restart::WhileItHelps`](super::Restart) reads.
+    pub restart_energy: Option<f64>,
     /// Solver iterations over all its steps.
     pub iterations: usize,
     /// Seconds it took.
@@ -91,6 +105,17 @@ pub struct FrameAlignment {
     /// The gap (metres) between the scan and the feet that decided it ([`feet_gap`]), on the
     /// frame that decided.
     pub feet_gap: Option<f64>,
+}
+
+impl FrameAlignment {
+    /// How it started.
+    pub fn start_record(&self) -> StartRecord {
+        StartRecord {
+            kind: self.start,
+            energy: self.start_energy,
+            restart_energy: self.restart_energy,
+        }
+    }
 }
 
 /// The name the alignment's solver steps report.
@@ -183,16 +208,17 @@ fn align_frame(
         let plan = Rounds::after(&prev.state, options);
         let started = from_previous(model, &scan, prev, options, &plan.pull, ws, relay);
         let fitted = started.and_then(|start| {
+            let summary = start.summary();
             let mut fit = alternate(model, &scan, start.state, &plan, options, ws, relay)?;
             fit.iterations += start.iterations;
-            Ok((fit, start.kind, start.energy))
+            Ok((fit, summary))
         });
         match fitted {
-            Ok((fit, start, energy)) => match accept(model, fit, &scan, ws.data.surface(), options)
-            {
+            Ok((fit, start)) => match accept(model, fit, &scan, ws.data.surface(), options) {
                 Ok(mut a) => {
-                    a.start = start;
-                    a.start_energy = energy;
+                    a.start = start.kind;
+                    a.start_energy = start.energy;
+                    a.restart_energy = start.restart_energy;
                     a.seconds = clock.elapsed();
                     return Ok(a);
                 }
@@ -243,7 +269,19 @@ struct Start {
     state: FitState,
     kind: AlignmentStart,
     energy: f64,
+    /// The restart's energy where one ran.
+    restart_energy: Option<f64>,
     iterations: usize,
+}
+
+impl Start {
+    fn summary(&self) -> StartRecord {
+        StartRecord {
+            kind: self.kind,
+            energy: self.energy,
+            restart_energy: self.restart_energy,
+        }
+    }
 }
 
 /// The start of a frame from the previous frame's alignment: a model-only fit (beta, theta,
@@ -275,13 +313,12 @@ fn from_previous(
     let report = minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?;
     let mut iterations = report.iterations.len();
     let mut energy = report.energies.total();
-    let restart = match &o.restart {
-        Restart::Never => false,
-        Restart::Always => true,
-        Restart::WhenPoor(limits) => {
+    let restart = o
+        .restart
+        .wanted(previous.start_record(), energy, |limits| {
             let posed =
                 PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
-            ScanAgreement::measure_subsample(
+            Ok(ScanAgreement::measure_subsample(
                 ws.data.surface(),
                 &posed,
                 &model.data().triangles,
@@ -290,10 +327,10 @@ fn from_previous(
                 limits.near,
             )?
             .check(limits, "the body")
-            .is_err()
-        }
-    };
+            .is_err())
+        })?;
     let mut kind = AlignmentStart::Previous;
+    let mut restart_energy = None;
     if restart {
         let init = InitOptions {
             crouch: false,
@@ -307,6 +344,7 @@ fn from_previous(
         let report = minimize(&problem, &mut fresh, &o.model_only_solver, ws, relay)?;
         iterations += report.iterations.len();
         let fresh_energy = report.energies.total();
+        restart_energy = Some(fresh_energy);
         if fresh_energy < energy {
             (state, energy) = (fresh, fresh_energy);
             kind = AlignmentStart::Restarted;
@@ -342,6 +380,7 @@ fn from_previous(
         state,
         kind,
         energy,
+        restart_energy,
         iterations,
     })
 }
@@ -613,6 +652,7 @@ fn accept(
         median_distance: median,
         start: AlignmentStart::Previous,
         start_energy: f64::NAN,
+        restart_energy: None,
         iterations,
         seconds: 0.0,
         footwear,

@@ -33,7 +33,7 @@ pub mod runner;
 pub mod segmentation;
 pub mod tracking;
 
-pub use alignment::{AlignmentStart, FrameAlignment};
+pub use alignment::{AlignmentStart, FrameAlignment, StartRecord};
 pub use budget::Budget;
 pub use colour::ColourSegmenter;
 pub use error::PipelineError;

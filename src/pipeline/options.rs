@@ -1,11 +1,12 @@
 //! Settings of the sequence pipeline: the input's convention, the labels, the objective's weights
 //! (section 4.1; the paper's BUFF values by default, section 6.2) and each stage's solver budget.
 
+use super::alignment::{AlignmentStart, StartRecord};
 use super::fusion_scan::FusionScanOptions;
 use super::pose_guard::PoseGuard;
 use crate::fit::footwear::Ground;
 use crate::fit::{
-    facing_yaw, AgreementLimits, FitScan, FitState, FloorOptions, Footwear, InitOptions,
+    facing_yaw, AgreementLimits, FitError, FitScan, FitState, FloorOptions, Footwear, InitOptions,
     RobustScales, SkinWeightOptions, SolverOptions, Weights,
 };
 use crate::io::convention::{Choice, Units, UpAxis};
@@ -136,8 +137,16 @@ impl PipelineOptions {
         if !(self.alignment.max_median_distance > 0.0) {
             return Err("the alignment's acceptance distance must be positive".into());
         }
-        if let Restart::WhenPoor(limits) = &self.alignment.restart {
-            limits.validate("the alignment's restart")?;
+        match &self.alignment.restart {
+            Restart::WhenPoor(limits) => limits.validate("the alignment's restart")?,
+            Restart::WhileItHelps { energy_ratio }
+                if !(energy_ratio.is_finite() && *energy_ratio >= 1.0) =>
+            {
+                return Err(format!(
+                    "the restart's energy ratio = {energy_ratio} must be finite and >= 1"
+                ));
+            }
+            _ => {}
         }
         self.fusion
             .acceptance
@@ -187,8 +196,49 @@ pub enum Restart {
     /// 95 % within 30 mm and a 6 mm median separated the frames where the restart won from
     /// those where it did not on 8-frame sequences of 30k points.
     WhenPoor(AgreementLimits),
+    /// While the restart may help: on the frame after the initialisation, after a frame whose
+    /// restart won (or whose recovery won, or that was re-initialised) or lost by no more than
+    /// `energy_ratio` (its energy within that multiple of the winner's), and where the fit from
+    /// the previous pose ends above `energy_ratio` times the previous frame's start energy (a
+    /// limb that moved far). So after a clear loss the restart waits, frame after frame, for
+    /// the start energy to rise. Under a wide skirt the restart's fit, which cannot follow the
+    /// cloth, loses clearly on most frames and then stops costing time; in tight clothes it
+    /// wins, or loses by a hair, and runs on every frame.
+    WhileItHelps {
+        /// The margin of a clear loss and the rise of the start energy that calls it back.
+        energy_ratio: f64,
+    },
     /// On every frame.
     Always,
+}
+
+impl Restart {
+    /// Whether a frame whose model-only fit from the previous frame's pose ended at `energy`
+    /// also fits from the automatic initialisation, given how the previous frame started;
+    /// `poor` says whether that fit fails the given limits (only [`Restart::WhenPoor`] asks).
+    pub fn wanted(
+        &self,
+        previous: StartRecord,
+        energy: f64,
+        poor: impl FnOnce(&AgreementLimits) -> Result<bool, FitError>,
+    ) -> Result<bool, FitError> {
+        Ok(match self {
+            Restart::Never => false,
+            Restart::Always => true,
+            Restart::WhenPoor(limits) => poor(limits)?,
+            Restart::WhileItHelps { energy_ratio } => {
+                let waiting = match previous.kind {
+                    AlignmentStart::Previous => true,
+                    AlignmentStart::PreviousOverRestart => previous
+                        .restart_energy
+                        .is_some_and(|r| r > energy_ratio * previous.energy),
+                    _ => false,
+                };
+                // NaN energies compare false: the restart runs.
+                !(waiting && energy <= energy_ratio * previous.energy)
+            }
+        })
+    }
 }
 
 /// The alignment's recovery from a pose change too large for its model-only fits (a deep squat
@@ -283,11 +333,13 @@ impl Default for AlignmentOptions {
             rounds: 2,
             alternate: true,
             first_rounds: 5,
-            // Every frame: measured on soccer / hips (8 frames of 150k points, one core each,
-            // run side by side) the restart that `WhenPoor` skips there costs no measurable
-            // time (alignment 36.4 s against 36.2 s) and gains 0.07 mm (detailed 2.51 against
-            // 2.58 mm).
-            restart: Restart::Always,
+            // While it helps: on the 30 x 150k t-shirt / A-T-U-squat (every point skin) the
+            // restart won where the start energy rose (by 3-110 %, winning by 3-54 %), lost by
+            // at most 0.43 % elsewhere, and the start energy moved 0.96-1.02 times the previous
+            // frame's; under the skirt it lost by 3.4-69 % on 26 of 29 frames (shoulders mill)
+            // and all 29 (hips), about 0.9 s each (`docs/pipeline.md`). `WhenPoor` once lost
+            // 0.07 mm on soccer for no time saved.
+            restart: Restart::WhileItHelps { energy_ratio: 1.02 },
             recovery: Some(Recovery::default()),
             restart_facings: 1,
             restart_coarse_iterations: 30,
@@ -710,6 +762,58 @@ mod tests {
             AlignmentOptions::default().restart_coarse_iterations,
             InitOptions::default().coarse_iterations
         );
+    }
+
+    #[test]
+    fn the_restart_runs_unless_it_lost_clearly_and_the_start_holds() {
+        let helping = Restart::WhileItHelps { energy_ratio: 1.02 };
+        let never_poor = |_: &AgreementLimits| -> Result<bool, FitError> {
+            panic!("only WhenPoor measures the agreement")
+        };
+        let record = |kind, restart_energy| StartRecord {
+            kind,
+            energy: 1.0,
+            restart_energy,
+        };
+        let wanted = |r: &Restart, previous, energy| r.wanted(previous, energy, never_poor);
+        use AlignmentStart::*;
+        // After a start that was not the fit from the frame before: always.
+        for kind in [Initialised, Restarted, Recovered, Reinitialised] {
+            assert!(
+                wanted(&helping, record(kind, Some(0.9)), 0.5).unwrap(),
+                "{kind:?}"
+            );
+        }
+        // After a restart that lost by a hair: still.
+        let narrow = record(PreviousOverRestart, Some(1.02));
+        assert!(wanted(&helping, narrow, 0.5).unwrap());
+        // After a clear loss or a skipped restart: only when the start energy rises by over 2 %.
+        for previous in [
+            record(PreviousOverRestart, Some(1.03)),
+            record(Previous, None),
+        ] {
+            assert!(!wanted(&helping, previous, 1.0).unwrap());
+            assert!(!wanted(&helping, previous, 1.02).unwrap());
+            assert!(wanted(&helping, previous, 1.03).unwrap());
+            assert!(wanted(&helping, previous, f64::NAN).unwrap());
+            assert!(wanted(&Restart::Always, previous, 0.5).unwrap());
+            assert!(!wanted(&Restart::Never, previous, 9.0).unwrap());
+        }
+        // A lost restart without its energy on record is not taken as a clear loss.
+        assert!(wanted(&helping, record(PreviousOverRestart, None), 1.0).unwrap());
+        let limits = AgreementLimits {
+            max_median_distance: 0.006,
+            min_coverage: 0.95,
+            near: 0.03,
+        };
+        let poor = Restart::WhenPoor(limits);
+        let skipped = record(Previous, None);
+        assert!(poor.wanted(skipped, 1.0, |l| Ok(*l == limits)).unwrap());
+        assert!(!poor.wanted(skipped, 9.0, |_| Ok(false)).unwrap());
+        let mut options = PipelineOptions::default();
+        assert_eq!(options.alignment.restart, helping);
+        options.alignment.restart = Restart::WhileItHelps { energy_ratio: 0.9 };
+        assert!(options.validate().is_err());
     }
 
     #[test]
