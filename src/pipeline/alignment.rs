@@ -208,10 +208,9 @@ fn align_frame(
         let plan = Rounds::after(&prev.state, options);
         let started = from_previous(model, &scan, prev, options, &plan.pull, ws, relay);
         let fitted = started.and_then(|start| {
-            let summary = start.summary();
             let mut fit = alternate(model, &scan, start.state, &plan, options, ws, relay)?;
             fit.iterations += start.iterations;
-            Ok((fit, summary))
+            Ok((fit, start.record))
         });
         match fitted {
             Ok((fit, start)) => match accept(model, fit, &scan, ws.data.surface(), options) {
@@ -263,25 +262,12 @@ struct Fitted {
     footwear: (Footwear, Option<f64>),
 }
 
-/// A frame's model-only start: the state, how it was found, its energy (the alignment's
-/// objective on the model-only subsample) and the solver iterations it took.
+/// A frame's model-only start: the state, how it was found with its energy (the alignment's
+/// objective on the model-only subsample) and the restart's, and the solver iterations it took.
 struct Start {
     state: FitState,
-    kind: AlignmentStart,
-    energy: f64,
-    /// The restart's energy where one ran.
-    restart_energy: Option<f64>,
+    record: StartRecord,
     iterations: usize,
-}
-
-impl Start {
-    fn summary(&self) -> StartRecord {
-        StartRecord {
-            kind: self.kind,
-            energy: self.energy,
-            restart_energy: self.restart_energy,
-        }
-    }
 }
 
 /// The start of a frame from the previous frame's alignment: a model-only fit (beta, theta,
@@ -378,9 +364,11 @@ fn from_previous(
     state.template = Some(template);
     Ok(Start {
         state,
-        kind,
-        energy,
-        restart_energy,
+        record: StartRecord {
+            kind,
+            energy,
+            restart_energy,
+        },
         iterations,
     })
 }

@@ -196,14 +196,14 @@ pub enum Restart {
     /// 95 % within 30 mm and a 6 mm median separated the frames where the restart won from
     /// those where it did not on 8-frame sequences of 30k points.
     WhenPoor(AgreementLimits),
-    /// While the restart may help: on the frame after the initialisation, after a frame whose
-    /// restart won (or whose recovery won, or that was re-initialised) or lost by no more than
-    /// `energy_ratio` (its energy within that multiple of the winner's), and where the fit from
-    /// the previous pose ends above `energy_ratio` times the previous frame's start energy (a
-    /// limb that moved far). So after a clear loss the restart waits, frame after frame, for
-    /// the start energy to rise. Under a wide skirt the restart's fit, which cannot follow the
-    /// cloth, loses clearly on most frames and then stops costing time; in tight clothes it
-    /// wins, or loses by a hair, and runs on every frame.
+    /// While the restart may help. It runs on the frame after the initialisation; after a
+    /// frame whose restart won (or whose recovery won, or that was re-initialised) or lost by
+    /// no more than `energy_ratio` (its energy within that multiple of the winner's); and
+    /// wherever the fit from the previous pose ends above `energy_ratio` times the previous
+    /// frame's start energy (a limb that moved far). So after a clear loss it waits, frame
+    /// after frame, for the start energy to rise. Under a wide skirt the restart's fit, which
+    /// cannot follow the cloth, loses clearly on most frames and then stops costing time; in
+    /// tight clothes it wins, or loses by a hair, and runs on every frame. Not in the paper.
     WhileItHelps {
         /// The margin of a clear loss and the rise of the start energy that calls it back.
         energy_ratio: f64,
