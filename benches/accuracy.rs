@@ -21,9 +21,8 @@
 //! points (as cloth) instead of dropping them. `--restart`: when a frame's alignment also starts
 //! from the automatic initialisation (`AlignmentOptions::restart`; default `helping`: after a
 //! restart that lost by over 2 %, the next waits until the start energy rises over 1.02 times
-//! the previous frame's; `always`: every
-//! frame; `poor`: only when the start from the previous pose leaves under 95 % within 30 mm or a
-//! median over 6 mm). `--no-recovery`: no pose-only start after a large pose change
+//! the previous frame's; `always`: every frame; `poor`: only when the start from the previous
+//! pose leaves under 95 % within 30 mm or a median over 6 mm). `--no-recovery`: no pose-only start after a large pose change
 //! (`AlignmentOptions::recovery`). `--no-pose-restart`: the model-only poses fitted from the
 //! alignment alone (`PoseOptions::restart`). `--pose-guard`: where the pose steps are kept on the scan (`PipelineOptions::pose_guard`;
 //! default `all-cloth`: in steps without skin points). The table goes to stdout, the JSON to
@@ -209,7 +208,7 @@ fn alignment_starts(result: &SequenceResult) -> Vec<serde_json::Value> {
         .frames
         .iter()
         .map(|f| match &f.alignment {
-            Some(a) => json!({"start": a.start.name(), "seconds": a.seconds}),
+            Some(a) => json!({"start": a.start.kind.name(), "seconds": a.seconds}),
             None => serde_json::Value::Null,
         })
         .collect()

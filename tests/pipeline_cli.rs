@@ -180,8 +180,8 @@ fn fit_writes_the_folder_for_the_selected_frames_in_the_input_units() {
         assert_eq!(limits["near_mm"], 50.0, "{limits}");
     }
     assert_eq!(p["tracking"]["check_points"], 3000, "{p}");
-    // The second frame's alignment also started from the initialisation (the default restart
-    // runs after an initialised frame); the first had no restart.
+    // The second frame's alignment also tried a restart (the default rule runs one after an
+    // initialised frame), whose energy is recorded; the first had none.
     assert_eq!(p["alignment"]["restart"]["mode"], "helping", "{p}");
     assert_eq!(p["alignment"]["restart"]["energy_ratio"], 1.02, "{p}");
     assert!(fitted["alignment"]["restart_energy"].is_null(), "{fitted}");

@@ -225,23 +225,24 @@ fn assert_restarts_follow_the_rule(result: &SequenceResult) -> usize {
     let mut skipped = 0;
     for pair in aligned.windows(2) {
         let (before, after) = (pair[0], pair[1]);
-        let starts = (before.start_record(), after.start_record());
+        let starts = (before.start, after.start);
         // Where the start from the previous pose won (or the restart was skipped), its energy
         // is the start energy, the one the rule read.
         let wanted = rule
-            .wanted(before.start_record(), after.start_energy, |_| {
+            .wanted(before.start, after.start.energy, |_| {
                 unreachable!("only WhenPoor measures the agreement")
             })
             .unwrap();
-        match after.start {
+        let restart_energy = after.start.restart_energy;
+        match after.start.kind {
             AlignmentStart::Previous => {
-                assert!(!wanted && after.restart_energy.is_none(), "{starts:?}");
+                assert!(!wanted && restart_energy.is_none(), "{starts:?}");
                 skipped += 1;
             }
             AlignmentStart::PreviousOverRestart => {
-                assert!(wanted && after.restart_energy.is_some(), "{starts:?}")
+                assert!(wanted && restart_energy.is_some(), "{starts:?}")
             }
-            AlignmentStart::Restarted => assert!(after.restart_energy.is_some(), "{starts:?}"),
+            AlignmentStart::Restarted => assert!(restart_energy.is_some(), "{starts:?}"),
             _ => {}
         }
     }
@@ -324,7 +325,7 @@ fn a_large_pose_change_between_sparse_frames_is_recovered() {
         assert!(!r.fusion_shape.beta_held);
         let squat = &r.frames[1];
         let error = error_mm(model, squat.body().expect("fitted"), &truth.frames[1].body);
-        let start = squat.alignment.as_ref().expect("aligned").start;
+        let start = squat.alignment.as_ref().expect("aligned").start.kind;
         (start, error)
     };
     let (start, recovered) = fit(Some(Recovery::default()));

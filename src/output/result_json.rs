@@ -123,9 +123,9 @@ fn frame(model: &BodyModel, r: &SequenceResult, f: &FrameResult) -> Value {
         let (theta, translation) = pose(&a.state.pose);
         v["alignment_file"] = json!(format!("frames/{}.alignment.ply", f.stem));
         v["alignment"] = json!({
-            "start": a.start.name(),
-            "start_energy": a.start_energy,
-            "restart_energy": a.restart_energy,
+            "start": a.start.kind.name(),
+            "start_energy": a.start.energy,
+            "restart_energy": a.start.restart_energy,
             "median_distance_mm": a.median_distance * 1e3,
             "feet_gap_mm": a.feet_gap.map(|g| g * 1e3),
             "energies": energies(&a.energies),

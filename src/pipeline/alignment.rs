@@ -66,14 +66,17 @@ impl AlignmentStart {
     }
 }
 
-/// How a frame's alignment started, as the next frame's [`Restart`](super::Restart) reads it.
+/// How a frame's alignment started; the next frame's [`Recovery`] and
+/// [`Restart`](super::Restart) read it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StartRecord {
     /// How it was started.
     pub kind: AlignmentStart,
-    /// The winning model-only fit's energy ([`FrameAlignment::start_energy`]).
+    /// Energy of the model-only fit that started it (the alignment's objective on its
+    /// subsample): what the next frame's start is compared with.
     pub energy: f64,
-    /// The restart's energy where one ran ([`FrameAlignment::restart_energy`]).
+    /// Energy of the restart's model-only fit where one ran (won or lost), on the same
+    /// subsample: what [`Restart::WhileItHelps`](super::Restart) reads.
     pub restart_energy: Option<f64>,
 }
 
@@ -88,14 +91,8 @@ pub struct FrameAlignment {
     pub energies: Energies,
     /// Median distance of the scan's points to the aligned surface (metres).
     pub median_distance: f64,
-    /// How it was started.
-    pub start: AlignmentStart,
-    /// Energy of the model-only fit that started it (the alignment's objective on its
-    /// subsample): what the next frame's start is compared with ([`Recovery`]).
-    pub start_energy: f64,
-    /// Energy of the restart's model-only fit where one ran (won or lost), on the same
-    /// subsample: what [`Restart::WhileItHelps`](super::Restart) reads.
-    pub restart_energy: Option<f64>,
+    /// How it was started, with the start's energy and the restart's.
+    pub start: StartRecord,
     /// Solver iterations over all its steps.
     pub iterations: usize,
     /// Seconds it took.
@@ -105,17 +102,6 @@ pub struct FrameAlignment {
     /// The gap (metres) between the scan and the feet that decided it ([`feet_gap`]), on the
     /// frame that decided.
     pub feet_gap: Option<f64>,
-}
-
-impl FrameAlignment {
-    /// How it started.
-    pub fn start_record(&self) -> StartRecord {
-        StartRecord {
-            kind: self.start,
-            energy: self.start_energy,
-            restart_energy: self.restart_energy,
-        }
-    }
 }
 
 /// The name the alignment's solver steps report.
@@ -215,9 +201,7 @@ fn align_frame(
         match fitted {
             Ok((fit, start)) => match accept(model, fit, &scan, ws.data.surface(), options) {
                 Ok(mut a) => {
-                    a.start = start.kind;
-                    a.start_energy = start.energy;
-                    a.restart_energy = start.restart_energy;
+                    a.start = start;
                     a.seconds = clock.elapsed();
                     return Ok(a);
                 }
@@ -243,12 +227,15 @@ fn align_frame(
         },
     })?;
     let mut a = accept(model, fit, &scan, ws.data.surface(), options)?;
-    a.start = if previous.is_some() {
-        AlignmentStart::Reinitialised
-    } else {
-        AlignmentStart::Initialised
+    a.start = StartRecord {
+        kind: if previous.is_some() {
+            AlignmentStart::Reinitialised
+        } else {
+            AlignmentStart::Initialised
+        },
+        energy,
+        restart_energy: None,
     };
-    a.start_energy = energy;
     a.seconds = clock.elapsed();
     Ok(a)
 }
@@ -299,22 +286,19 @@ fn from_previous(
     let report = minimize(&problem, &mut state, &o.model_only_solver, ws, relay)?;
     let mut iterations = report.iterations.len();
     let mut energy = report.energies.total();
-    let restart = o
-        .restart
-        .wanted(previous.start_record(), energy, |limits| {
-            let posed =
-                PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
-            Ok(ScanAgreement::measure_subsample(
-                ws.data.surface(),
-                &posed,
-                &model.data().triangles,
-                scan,
-                o.check_points,
-                limits.near,
-            )?
-            .check(limits, "the body")
-            .is_err())
-        })?;
+    let restart = o.restart.wanted(previous.start, energy, |limits| {
+        let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
+        Ok(ScanAgreement::measure_subsample(
+            ws.data.surface(),
+            &posed,
+            &model.data().triangles,
+            scan,
+            o.check_points,
+            limits.near,
+        )?
+        .check(limits, "the body")
+        .is_err())
+    })?;
     let mut kind = AlignmentStart::Previous;
     let mut restart_energy = None;
     if restart {
@@ -340,7 +324,7 @@ fn from_previous(
     }
     if let Some(recovery) = o
         .recovery
-        .filter(|r| energy > r.energy_ratio * previous.start_energy)
+        .filter(|r| energy > r.energy_ratio * previous.start.energy)
     {
         let (held, held_iterations, held_energy) =
             recovered(model, &problem, prev, &recovery, o, ws, relay)?;
@@ -638,9 +622,11 @@ fn accept(
         posed,
         energies,
         median_distance: median,
-        start: AlignmentStart::Previous,
-        start_energy: f64::NAN,
-        restart_energy: None,
+        start: StartRecord {
+            kind: AlignmentStart::Previous,
+            energy: f64::NAN,
+            restart_energy: None,
+        },
         iterations,
         seconds: 0.0,
         footwear,
