@@ -199,14 +199,15 @@ fn align_frame(
             Ok((fit, start.record))
         });
         match fitted {
-            Ok((fit, start)) => match accept(model, fit, &scan, ws.data.surface(), options) {
-                Ok(mut a) => {
-                    a.start = start;
-                    a.seconds = clock.elapsed();
-                    return Ok(a);
+            Ok((fit, start)) => {
+                match accept(model, fit, start, &scan, ws.data.surface(), options) {
+                    Ok(mut a) => {
+                        a.seconds = clock.elapsed();
+                        return Ok(a);
+                    }
+                    Err(why) => first_failure = Some(why),
                 }
-                Err(why) => first_failure = Some(why),
-            },
+            }
             Err(FitError::Cancelled) => return Err("cancelled".into()),
             Err(e) => first_failure = Some(e.to_string()),
         }
@@ -226,8 +227,7 @@ fn align_frame(
             None => e.to_string(),
         },
     })?;
-    let mut a = accept(model, fit, &scan, ws.data.surface(), options)?;
-    a.start = StartRecord {
+    let start = StartRecord {
         kind: if previous.is_some() {
             AlignmentStart::Reinitialised
         } else {
@@ -236,6 +236,7 @@ fn align_frame(
         energy,
         restart_energy: None,
     };
+    let mut a = accept(model, fit, start, &scan, ws.data.surface(), options)?;
     a.seconds = clock.elapsed();
     Ok(a)
 }
@@ -586,10 +587,11 @@ fn alternate(
 }
 
 /// Checks that the aligned surface explains the scan (`body`: the last data pass's surface,
-/// queried when it is this body) and packages the result.
+/// queried when it is this body) and packages the result with how it started.
 fn accept(
     model: &BodyModel,
     fit: Fitted,
+    start: StartRecord,
     scan: &FitScan,
     body: Option<&SurfaceIndex>,
     options: &PipelineOptions,
@@ -622,11 +624,7 @@ fn accept(
         posed,
         energies,
         median_distance: median,
-        start: StartRecord {
-            kind: AlignmentStart::Previous,
-            energy: f64::NAN,
-            restart_energy: None,
-        },
+        start,
         iterations,
         seconds: 0.0,
         footwear,
