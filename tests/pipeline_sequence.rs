@@ -6,7 +6,7 @@
 mod pipeline_common;
 
 use bodyfuse::fit::{
-    footwear, AgreementLimits, Footwear, PointLabel, ScanAgreement, SingleFrameOptions,
+    footwear, AgreementLimits, Footwear, InitOptions, PointLabel, ScanAgreement, SingleFrameOptions,
 };
 use bodyfuse::io::convention::{Bounds, Choice, Units, UpAxis};
 use bodyfuse::io::ply::{read_ply, write_ply_to_vec, Format};
@@ -249,9 +249,11 @@ fn assert_restarts_follow_the_rule(result: &SequenceResult) -> usize {
     skipped
 }
 
-/// Three frames of a skirt's hips (12 frames of 20k points): the automatic initialisation leaves
-/// the middle frame's legs in a poor minimum, 66 mm from the truth. Fitted again from a
-/// neighbouring frame's body, which ended far lower, it finds them.
+/// Three frames of a skirt's hips (12 frames of 20k points): an initialisation whose coarse pose
+/// fits every point as skin (`outside_weight` 0, the default before it kept cloth outside)
+/// leaves the middle frame's legs in a poor minimum, 66 mm from the truth. Fitted again from a
+/// neighbouring frame's body, which ended far lower, it finds them. The default initialisation
+/// finds them on every frame by itself.
 #[test]
 fn a_frame_in_a_poor_minimum_starts_again_from_its_neighbour() {
     let model = default_model();
@@ -260,11 +262,13 @@ fn a_frame_in_a_poor_minimum_starts_again_from_its_neighbour() {
         ..SynthConfig::scanned("skirt", "hips", 12, 20_000)
     };
     let truth = synthetic_frames(model, config, 6..9);
-    let fit = |rounds| {
+    let fit_with = |outside_weight, rounds| {
         let mut options = PipelineOptions::default();
+        options.alignment.init.outside_weight = outside_weight;
         options.poses.neighbour_rounds = rounds;
         fit_sequence(model, truth.sequence(), &options, &mut NoPipelineProgress).unwrap()
     };
+    let fit = |rounds| fit_with(0.0, rounds);
     let (with, without) = (fit(NEIGHBOUR_ROUNDS), fit(0));
     // Under the skirt the restart's model-only body loses clearly, and the next one waits.
     let skipped = assert_restarts_follow_the_rule(&with);
@@ -292,6 +296,11 @@ fn a_frame_in_a_poor_minimum_starts_again_from_its_neighbour() {
         a < 5.0 && a < 0.5 * b,
         "{a:.2} mm against {b:.2} mm without"
     );
+    let outside = InitOptions::default().outside_weight;
+    let by_itself = fit_with(outside, 0);
+    let c = score(model, &by_itself, &truth).detailed_mm;
+    eprintln!("skirt hips: detailed {c:.2} mm from the default initialisation alone");
+    assert!(c < 5.0, "{c:.2} mm");
 }
 
 /// The sparse deep squat: soccer / A-T-U-squat, female-petite, 12 frames (frame 8 is the squat,

@@ -7,7 +7,9 @@
 //! a crouching body at that facing competes (a deep squat), and a longer model-only fit (beta,
 //! theta, translation) refines the coarse pose. Both fits use a two-way data term, scan-to-model (every point as skin) and model-to-scan (every third model
 //! vertex to its nearest scan point), with wide robust scales; the pose prior keeps the pose
-//! plausible. A result that does not explain the scan is an error naming the reason.
+//! plausible. On a scan labelled skin and cloth the coarse-pose fit also keeps the body inside
+//! the cloth (E_outside, Eq. 4), so that a wide skirt does not draw the legs into it. A result
+//! that does not explain the scan is an error naming the reason.
 
 use super::agreement::{AgreementLimits, ScanAgreement};
 use super::error::FitError;
@@ -60,6 +62,12 @@ pub struct InitOptions {
     /// fits, in [0, 1]: wide cloth such as a skirt otherwise drags the legs apart or into a
     /// squat. Scans without skin points (all cloth) weigh every point fully.
     pub cloth_weight: f64,
+    /// lambda_outside (Eq. 4) of the coarse-pose fit on a scan with both skin and cloth points:
+    /// labelled cloth points inside the body cost quadratically there, while they still draw the
+    /// body as in the short fits (E_fit at `cloth_weight` times the skin weight, the skin's
+    /// scale). Without it a 150k-point scan of a wide skirt put the legs into the skirt on 4 to 7
+    /// of 10 frames. 0: every point fitted as skin there too.
+    pub outside_weight: f64,
 }
 
 impl Default for InitOptions {
@@ -94,6 +102,7 @@ impl Default for InitOptions {
             acceptance: AgreementLimits::default(),
             crouch: true,
             cloth_weight: 0.1,
+            outside_weight: 100.0,
         }
     }
 }
@@ -380,11 +389,11 @@ pub fn initialise(
         return Err(FitError::Cancelled);
     }
 
-    let coarse = prepare(options.coarse_points)?;
+    let (coarse, coarse_objective) = coarse_problem(scan, objective, options, prepare)?;
     let problem = Problem {
         model,
         scan: &coarse,
-        objective,
+        objective: coarse_objective,
         free,
         stage: FitStage::CoarsePose,
     };
@@ -395,7 +404,7 @@ pub fn initialise(
     report
         .stages
         .push(minimize(&problem, &mut state, &solver, ws, progress)?);
-    let mut one_way = objective;
+    let mut one_way = coarse_objective;
     one_way.weights.model_to_scan = 0.0;
     let problem = Problem {
         objective: one_way,
@@ -424,10 +433,86 @@ pub fn initialise(
     Ok((state, report))
 }
 
+/// The coarse-pose fit's points and objective. On a scan with both skin and cloth points (and
+/// [`InitOptions::outside_weight`] on), the labelled subsample with the short fits' terms
+/// rewritten in the single-frame objective's form: skin points as before, cloth points drawn by
+/// E_fit with the weight and scale they had as skin and kept outside by E_outside. Otherwise
+/// `all_skin`'s points (every point as skin) and `objective` unchanged.
+fn coarse_problem<'a>(
+    scan: &FitScan,
+    objective: Objective<'a>,
+    options: &InitOptions,
+    all_skin: impl Fn(usize) -> Result<FitScan, FitError>,
+) -> Result<(FitScan, Objective<'a>), FitError> {
+    let sub = scan.subsample(options.coarse_points);
+    let labelled = sub.skin_count() > 0 && sub.skin_count() < sub.len();
+    if !(labelled && options.outside_weight > 0.0) {
+        return Ok((all_skin(options.coarse_points)?, objective));
+    }
+    let mut labelled_objective = objective;
+    let weights = &mut labelled_objective.weights;
+    weights.outside = options.outside_weight;
+    weights.fit = weights.skin * options.cloth_weight;
+    labelled_objective.scales.fit = objective.scales.skin;
+    Ok((sub, labelled_objective))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::model::default_model::default_model;
+
+    /// The coarse-pose objective of `labels` under `options` (and how many points it fits).
+    fn coarse_of(labels: &[PointLabel], options: &InitOptions) -> (usize, Objective<'static>) {
+        let points: Vec<DVec3> = (0..labels.len())
+            .map(|i| DVec3::new(i as f64 * 0.01, (i % 7) as f64 * 0.1, 0.0))
+            .collect();
+        let scan = FitScan::new(&points, Some(labels)).unwrap();
+        let objective = Objective {
+            weights: options.weights,
+            scales: options.scales,
+            ..Objective::default()
+        };
+        let all_skin = |n: usize| FitScan::all_skin(scan.subsample(n).points());
+        let (fitted, objective) = coarse_problem(&scan, objective, options, all_skin).unwrap();
+        assert!(fitted.len() <= options.coarse_points);
+        (fitted.skin_count(), objective)
+    }
+
+    #[test]
+    fn the_coarse_fit_keeps_labelled_cloth_outside_and_draws_it_as_before() {
+        let options = InitOptions {
+            coarse_points: 40,
+            ..InitOptions::default()
+        };
+        let mixed: Vec<PointLabel> = (0..100)
+            .map(|i| {
+                if i % 3 == 0 {
+                    PointLabel::Skin
+                } else {
+                    PointLabel::Cloth
+                }
+            })
+            .collect();
+        let (skin, o) = coarse_of(&mixed, &options);
+        assert!(skin > 0 && skin < 40, "the labels are kept: {skin} skin");
+        assert_eq!(o.weights.outside, options.outside_weight);
+        assert_eq!(o.weights.fit, options.weights.skin * options.cloth_weight);
+        assert_eq!(o.scales.fit, options.scales.skin);
+        assert_eq!(o.weights.skin, options.weights.skin);
+
+        // All cloth, or the term off: every point as skin, the objective as the short fits'.
+        let all_cloth = vec![PointLabel::Cloth; 100];
+        let off = InitOptions {
+            outside_weight: 0.0,
+            ..options
+        };
+        for (labels, options) in [(&all_cloth, &options), (&mixed, &off)] {
+            let (skin, o) = coarse_of(labels, options);
+            assert_eq!(skin, 40);
+            assert_eq!((o.weights.outside, o.weights.fit), (0.0, 0.0));
+        }
+    }
 
     #[test]
     fn facing_yaw_reads_the_root_rotation_back() {

@@ -397,7 +397,8 @@ fn from_scratch(
     ws: &mut Workspace,
     relay: &mut FitRelay,
 ) -> Result<(Fitted, f64), FitError> {
-    let (mut state, mut iterations) = initialised(model, scan, &InitOptions::default(), ws, relay)?;
+    let init = &options.alignment.init;
+    let (mut state, mut iterations) = initialised(model, scan, init, ws, relay)?;
     let (footwear, feet_gap) = decide_footwear(model, scan, &state, options.footwear)?;
     let options = &options.with_footwear(footwear);
     let o = &options.alignment;

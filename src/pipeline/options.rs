@@ -269,6 +269,10 @@ impl Default for Recovery {
 /// the pose (template fixed) and `T_Est` with beta (pose fixed), every point as skin.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AlignmentOptions {
+    /// The automatic initialisation ([`crate::fit::initialise`]) of the first frame and of a
+    /// re-initialised one, as given; the restarts' ([`Self::restart_init`]) and the poses
+    /// stage's start from it too.
+    pub init: InitOptions,
     /// Points of the model-only fit after the initialisation.
     pub model_only_points: usize,
     /// Its solver limits.
@@ -327,6 +331,7 @@ impl Default for AlignmentOptions {
         // wins on most frames, converges in 4): errors within -0.09 / +0.05 mm on six 20-frame
         // sequences of 40k points, about 0.2 s less per frame.
         Self {
+            init: InitOptions::default(),
             model_only_points: 10_000,
             model_only_solver: limits(7),
             subsample: 20_000,
@@ -355,13 +360,13 @@ impl Default for AlignmentOptions {
 impl AlignmentOptions {
     /// The automatic initialisation of a restart (the alignment's and the poses stage's): the
     /// [`Self::restart_facings`] facings from `previous`'s and a coarse-pose fit of at most
-    /// [`Self::restart_coarse_iterations`].
+    /// [`Self::restart_coarse_iterations`], the rest of [`Self::init`].
     pub fn restart_init(&self, previous: &FitState) -> InitOptions {
         InitOptions {
             yaw_hypotheses: self.restart_facings.max(1),
             yaw_offset: facing_yaw(previous),
             coarse_iterations: self.restart_coarse_iterations,
-            ..InitOptions::default()
+            ..self.init
         }
     }
 }
