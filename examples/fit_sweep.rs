@@ -2,10 +2,13 @@
 //! suite): `cargo run --release --example fit_sweep -- [KEY=VALUE ...]`.
 //!
 //! Keys: `outfits=soccer,shortlong,skirt,minimal` (each `outfit[/motion[/frame]]`),
-//! `points=20000`, `labels=gt|cloth` (ground-truth skin/cloth labels, or every point cloth:
-//! the all-cloth mode), `floor=drop|cloth` (what the ground-truth floor and outlier points
-//! become), and the options: `sigma_fit`, `sigma_skin` (mm), `w_skin`, `w_out`, `w_fit`,
-//! `w_cpl`, `w_prior`, `model_points`, `sub_points`, `sub_iters`, `full_iters`, `crouch=0|1`
+//! `points=20000`, `frames=8` (the synthetic sequence's length, which sets each frame's time),
+//! `labels=gt|cloth` (ground-truth skin/cloth labels, or every point cloth: the all-cloth mode),
+//! `floor=drop|cloth` (what the ground-truth floor and outlier points become; the fit finds
+//! and drops a floor kept as cloth itself), `outliers=drop|cloth` (the outliers alone), and
+//! the options: `sigma_fit`, `sigma_skin` (mm), `w_skin`, `w_out`, `w_fit`, `w_cpl`, `w_prior`,
+//! `model_points`, `sub_points`, `sub_iters`, `full_iters`, `two_way_iters`, `coarse_iters`,
+//! `init_outside` (the initialisation's coarse-pose E_outside weight), `crouch=0|1`
 //! (the initialisation's crouch hypothesis), `footwear=auto|shoes|barefoot`, `gaps=1` (print the feet's gap, `fit::footwear`, on
 //! the initialisation's, the model-only and the final body; -1: feet not seen).
 //! Prints, per scan, the paper's error (every ground-truth vertex to the result surface, mm)
@@ -19,8 +22,14 @@ use bodyfuse::synth::{Generator, SynthConfig, SynthFrame};
 use glam::DVec3;
 use std::collections::HashMap;
 
-fn frame(model: &BodyModel, outfit: &str, motion: &str, k: usize, points: usize) -> SynthFrame {
-    let config = SynthConfig::scanned(outfit, motion, 8, points);
+fn frame(
+    model: &BodyModel,
+    outfit: &str,
+    motion: &str,
+    (k, frames): (usize, usize),
+    points: usize,
+) -> SynthFrame {
+    let config = SynthConfig::scanned(outfit, motion, frames, points);
     Generator::new(model, config).unwrap().frame(k)
 }
 
@@ -150,6 +159,15 @@ fn main() {
     if let Some(v) = num("hyp_points") {
         options.init.hypothesis_points = v as usize;
     }
+    if let Some(v) = num("two_way_iters") {
+        options.init.two_way_iterations = v as usize;
+    }
+    if let Some(v) = num("coarse_iters") {
+        options.init.coarse_iterations = v as usize;
+    }
+    if let Some(v) = num("init_outside") {
+        options.init.outside_weight = v;
+    }
     if let Some(v) = num("coarse_points") {
         options.init.coarse_points = v as usize;
     }
@@ -193,8 +211,10 @@ fn main() {
         options.free_form_solver.max_iterations = v as usize;
     }
     let points = num("points").unwrap_or(20_000.0) as usize;
+    let frames = num("frames").unwrap_or(8.0) as usize;
     let all_cloth = get("labels") == Some("cloth");
     let floor_as_cloth = get("floor") == Some("cloth");
+    let outliers_as_cloth = get("outliers").map_or(floor_as_cloth, |v| v == "cloth");
     let outfits = match get("outfits") {
         None | Some("set") => "soccer/hips/3,soccer/shoulders_mill/5,shortlong/tilt_twist_left/4,shortlong/hips/6,skirt/hips/3,skirt/tilt_twist_left/2,minimal/hips/3,minimal/atu_squat/5",
         Some("all") => "soccer/hips/3,soccer/shoulders_mill/5,shortlong/tilt_twist_left/4,shortlong/hips/6,skirt/hips/3,skirt/tilt_twist_left/2,minimal/hips/3,minimal/atu_squat/5,skirt/hips/1,skirt/hips/5,skirt/atu_squat/2,skirt/shoulders_mill/4,shortlong/atu_squat/3,shortlong/shoulders_mill/2,soccer/tilt_twist_left/6,soccer/atu_squat/6",
@@ -208,14 +228,15 @@ fn main() {
         let outfit = parts.next().unwrap();
         let motion = parts.next().unwrap_or("hips");
         let k: usize = parts.next().map_or(3, |s| s.parse().unwrap());
-        let truth = frame(model, outfit, motion, k, points);
+        let truth = frame(model, outfit, motion, (k, frames), points);
         let mut pts = Vec::new();
         let mut labels = Vec::new();
         for (p, &l) in truth.scan.positions.iter().zip(&truth.scan.labels) {
             let label = match l {
                 0 if !all_cloth => PointLabel::Skin,
                 0 | 1 => PointLabel::Cloth,
-                _ if floor_as_cloth => PointLabel::Cloth,
+                3 if outliers_as_cloth => PointLabel::Cloth,
+                2 if floor_as_cloth => PointLabel::Cloth,
                 _ => continue,
             };
             pts.push(*p);
@@ -249,8 +270,13 @@ fn main() {
         }
         if get("verbose").is_some() {
             let mut ws = Workspace::new();
+            // The initialisation as the fit ran it: on the scan without the floor it dropped.
+            let fitted_scan = options
+                .floor_detection
+                .and_then(|o| scan.without_floor(&o))
+                .map_or_else(|| scan.clone(), |(rest, _)| rest);
             let (init, report) =
-                initialise(model, &scan, &options.init, &mut ws, &mut NoProgress).unwrap();
+                initialise(model, &fitted_scan, &options.init, &mut ws, &mut NoProgress).unwrap();
             let (e, s) = surface_error(model, &posed(model, &init), &truth.body);
             println!(
                 "  init: yaw {:.0}, error {e:.2} ({s:+.2}) mm, hypotheses {:?}",
@@ -287,6 +313,24 @@ fn main() {
                 (min_y(&posed(model, &fit.model_only)) - floor_y) * 1e3,
                 (min_y(&fit.posed) - floor_y) * 1e3
             );
+            if let Some(f) = &fit.floor {
+                let floor_label = |l: u8| l == 2;
+                let (mut floor_kept, mut body_dropped) = (0, 0);
+                for (p, &l) in truth.scan.positions.iter().zip(&truth.scan.labels) {
+                    match (floor_label(l), f.is_floor(*p)) {
+                        (true, false) => floor_kept += 1,
+                        (false, true) if l <= 1 => body_dropped += 1,
+                        _ => {}
+                    }
+                }
+                println!(
+                    "  dropped floor: {:.1} mm above the true one, tilt {:.2} degrees, {} points \
+                     ({body_dropped} of them skin or cloth), {floor_kept} floor points kept",
+                    (f.point.y - floor_y) * 1e3,
+                    f.normal.y.clamp(-1.0, 1.0).acos().to_degrees(),
+                    f.points,
+                );
+            }
             breakdown(model, "init", &posed(model, &init), &truth.body);
             breakdown(
                 model,
@@ -310,9 +354,12 @@ fn main() {
         let (mo, mo_signed) = surface_error(model, &posed(model, &fit.model_only), &truth.body);
         let e = &fit.energies;
         println!(
-            "{spec:32} model-only {mo:5.2} ({mo_signed:+5.2}) full {full:5.2} ({full_signed:+5.2}) mm  inside {:5.2} %  E out/total {:.3}  {seconds:.1} s",
+            "{spec:32} model-only {mo:5.2} ({mo_signed:+5.2}) full {full:5.2} ({full_signed:+5.2}) mm  inside {:5.2} %  E out/total {:.3}  {seconds:.1} s  (scan median {:.1} mm, {:.0} % of the scan and {:.0} % of the body near)",
             100.0 * fit.inside_fraction,
             e.outside / e.total(),
+            fit.agreement.median_distance * 1e3,
+            100.0 * fit.agreement.scan_coverage,
+            100.0 * fit.agreement.body_coverage,
         );
         sum_mo += mo;
         sum_full += full;
