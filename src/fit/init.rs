@@ -435,8 +435,9 @@ pub fn initialise(
 
 /// The coarse-pose fit's points and objective. On a scan with both skin and cloth points (and
 /// [`InitOptions::outside_weight`] on), the labelled subsample with the short fits' terms
-/// rewritten in the single-frame objective's form: skin points as before, cloth points drawn by
-/// E_fit with the weight and scale they had as skin and kept outside by E_outside. Otherwise
+/// rewritten in the single-frame objective's form: skin points as before (with the scan's own
+/// weights g, Eq. 3, where it carries them), cloth points drawn by E_fit with the weight and
+/// scale they had as skin and kept outside by E_outside. Otherwise
 /// `all_skin`'s points (every point as skin) and `objective` unchanged.
 fn coarse_problem<'a>(
     scan: &FitScan,
