@@ -7,9 +7,10 @@
 //! a crouching body at that facing competes (a deep squat), and a longer model-only fit (beta,
 //! theta, translation) refines the coarse pose. Both fits use a two-way data term, scan-to-model (every point as skin) and model-to-scan (every third model
 //! vertex to its nearest scan point), with wide robust scales; the pose prior keeps the pose
-//! plausible. On a scan labelled skin and cloth the coarse-pose fit also keeps the body inside
-//! the cloth (E_outside, Eq. 4), so that a wide skirt does not draw the legs into it. A result
-//! that does not explain the scan is an error naming the reason.
+//! plausible. On a scan labelled skin and cloth a second coarse-pose fit also keeps the body
+//! inside the cloth (E_outside, Eq. 4), so that a wide skirt does not draw the legs into it, and
+//! the lower end under that objective wins. A result that does not explain the scan is an error
+//! naming the reason.
 
 use super::agreement::{AgreementLimits, ScanAgreement};
 use super::error::FitError;
@@ -62,11 +63,12 @@ pub struct InitOptions {
     /// fits, in [0, 1]: wide cloth such as a skirt otherwise drags the legs apart or into a
     /// squat. Scans without skin points (all cloth) weigh every point fully.
     pub cloth_weight: f64,
-    /// lambda_outside (Eq. 4) of the coarse-pose fit on a scan with both skin and cloth points:
-    /// labelled cloth points inside the body cost quadratically there, while they still draw the
-    /// body as in the short fits (E_fit at `cloth_weight` times the skin weight, the skin's
-    /// scale). Without it a 150k-point scan of a wide skirt put the legs into the skirt on 4 to 7
-    /// of 10 frames. 0: every point fitted as skin there too.
+    /// lambda_outside (Eq. 4) of the second coarse-pose fit on a scan with both skin and cloth
+    /// points: labelled cloth points inside the body cost quadratically there, while they still
+    /// draw the body as in the short fits (E_fit at `cloth_weight` times the skin weight, the
+    /// skin's scale). The all-skin fit alone put a wide skirt's legs into the skirt on 4 to 7
+    /// of 10 frames of 150k points; this one alone lost a deep squat whose limbs had to pass the
+    /// cloth's points. 0: the all-skin fit only.
     pub outside_weight: f64,
 }
 
@@ -125,8 +127,27 @@ pub struct InitReport {
     pub crouched: bool,
     /// How well the coarse fit's body explains the scan (on the coarse subsample).
     pub agreement: Option<ScanAgreement>,
-    /// The stages run (hypotheses, then the coarse fit).
+    /// The stages run (hypotheses, then the coarse fits).
     pub stages: Vec<StageReport>,
+    /// On a labelled scan, both coarse fits' ends under the labelled objective (the lower won).
+    pub coarse_energies: Option<CoarseEnergies>,
+}
+
+/// The two coarse fits' final energies, both under the labelled objective of
+/// [`InitOptions::outside_weight`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CoarseEnergies {
+    /// The fit under that objective.
+    pub labelled: f64,
+    /// The all-skin fit's end, judged by it.
+    pub all_skin: f64,
+}
+
+/// `objective` without its model-to-scan term (the coarse fit's second, one-way part).
+fn one_way(objective: Objective) -> Objective {
+    let mut one_way = objective;
+    one_way.weights.model_to_scan = 0.0;
+    one_way
 }
 
 /// beta along the model's height direction (minimal norm) giving rest height `height`.
@@ -320,6 +341,7 @@ pub fn initialise(
         crouched: false,
         agreement: None,
         stages: Vec::new(),
+        coarse_energies: None,
     };
     // Every hypothesis (facing, crouch, arm stance) gets the same short fit on `small`.
     let short_fit = |free| Problem {
@@ -389,34 +411,67 @@ pub fn initialise(
         return Err(FitError::Cancelled);
     }
 
-    let (coarse, coarse_objective) = coarse_problem(scan, objective, options, prepare)?;
-    let problem = Problem {
+    // On a labelled scan the all-skin coarse fit runs too, and the end that is lower under the
+    // labelled objective wins: E_outside keeps a skirt's legs out of it, but it also holds a
+    // limb that must pass the cloth's points to reach its place (a deep squat).
+    let all_skin = prepare(options.coarse_points)?;
+    let mut skin_state = state.clone();
+    coarse_fit(
         model,
-        scan: &coarse,
-        objective: coarse_objective,
+        &all_skin,
+        objective,
         free,
-        stage: FitStage::CoarsePose,
+        options,
+        &mut skin_state,
+        ws,
+        progress,
+        &mut report,
+    )?;
+    let coarse = match coarse_problem(scan, objective, options) {
+        None => {
+            state = skin_state;
+            all_skin
+        }
+        Some((labelled, labelled_objective)) => {
+            let labelled_end = coarse_fit(
+                model,
+                &labelled,
+                labelled_objective,
+                free,
+                options,
+                &mut state,
+                ws,
+                progress,
+                &mut report,
+            )?;
+            let judge = Problem {
+                model,
+                scan: &labelled,
+                objective: one_way(labelled_objective),
+                free,
+                stage: FitStage::CoarsePose,
+            };
+            let evaluate = SolverOptions {
+                max_iterations: 0,
+                ..SolverOptions::default()
+            };
+            let mut judged = skin_state.clone();
+            let skin_judged = minimize(&judge, &mut judged, &evaluate, ws, progress)?
+                .energies
+                .total();
+            report.coarse_energies = Some(CoarseEnergies {
+                labelled: labelled_end,
+                all_skin: skin_judged,
+            });
+            if skin_judged < labelled_end {
+                state = skin_state;
+            } else {
+                // The workspace holds the judged body's surface: the winner's again for the check.
+                minimize(&judge, &mut state.clone(), &evaluate, ws, progress)?;
+            }
+            labelled
+        }
     };
-    let solver = SolverOptions {
-        max_iterations: options.two_way_iterations,
-        ..SolverOptions::default()
-    };
-    report
-        .stages
-        .push(minimize(&problem, &mut state, &solver, ws, progress)?);
-    let mut one_way = coarse_objective;
-    one_way.weights.model_to_scan = 0.0;
-    let problem = Problem {
-        objective: one_way,
-        ..problem
-    };
-    let solver = SolverOptions {
-        max_iterations: options.coarse_iterations,
-        ..SolverOptions::default()
-    };
-    report
-        .stages
-        .push(minimize(&problem, &mut state, &solver, ws, progress)?);
 
     // Does the body explain the scan, and does the scan cover the body?
     let agreement = ScanAgreement::measure_with(
@@ -433,29 +488,69 @@ pub fn initialise(
     Ok((state, report))
 }
 
-/// The coarse-pose fit's points and objective. On a scan with both skin and cloth points (and
-/// [`InitOptions::outside_weight`] on), the labelled subsample with the short fits' terms
-/// rewritten in the single-frame objective's form: skin points as before (with the scan's own
+/// The coarse-pose fit on `scan` under `objective` from `state`: the two-way iterations, then
+/// the scan-to-model ones; its stages go into `report`. The last stage's final energy.
+#[allow(clippy::too_many_arguments)]
+fn coarse_fit(
+    model: &BodyModel,
+    scan: &FitScan,
+    objective: Objective,
+    free: FreeVariables,
+    options: &InitOptions,
+    state: &mut FitState,
+    ws: &mut Workspace,
+    progress: &mut dyn Progress,
+    report: &mut InitReport,
+) -> Result<f64, FitError> {
+    let problem = Problem {
+        model,
+        scan,
+        objective,
+        free,
+        stage: FitStage::CoarsePose,
+    };
+    let solver = SolverOptions {
+        max_iterations: options.two_way_iterations,
+        ..SolverOptions::default()
+    };
+    report
+        .stages
+        .push(minimize(&problem, state, &solver, ws, progress)?);
+    let problem = Problem {
+        objective: one_way(objective),
+        ..problem
+    };
+    let solver = SolverOptions {
+        max_iterations: options.coarse_iterations,
+        ..SolverOptions::default()
+    };
+    let stage = minimize(&problem, state, &solver, ws, progress)?;
+    let energy = stage.energies.total();
+    report.stages.push(stage);
+    Ok(energy)
+}
+
+/// The coarse-pose fit's labelled problem, on a scan with both skin and cloth points (and
+/// [`InitOptions::outside_weight`] on): the labelled subsample with the short fits' terms
+/// rewritten in the single-frame objective's form. Skin points as before (with the scan's own
 /// weights g, Eq. 3, where it carries them), cloth points drawn by E_fit with the weight and
-/// scale they had as skin and kept outside by E_outside. Otherwise
-/// `all_skin`'s points (every point as skin) and `objective` unchanged.
+/// scale they had as skin and kept outside by E_outside. `None` otherwise.
 fn coarse_problem<'a>(
     scan: &FitScan,
     objective: Objective<'a>,
     options: &InitOptions,
-    all_skin: impl Fn(usize) -> Result<FitScan, FitError>,
-) -> Result<(FitScan, Objective<'a>), FitError> {
+) -> Option<(FitScan, Objective<'a>)> {
     let sub = scan.subsample(options.coarse_points);
     let labelled = sub.skin_count() > 0 && sub.skin_count() < sub.len();
     if !(labelled && options.outside_weight > 0.0) {
-        return Ok((all_skin(options.coarse_points)?, objective));
+        return None;
     }
     let mut labelled_objective = objective;
     let weights = &mut labelled_objective.weights;
     weights.outside = options.outside_weight;
     weights.fit = weights.skin * options.cloth_weight;
     labelled_objective.scales.fit = objective.scales.skin;
-    Ok((sub, labelled_objective))
+    Some((sub, labelled_objective))
 }
 
 #[cfg(test)]
@@ -463,8 +558,12 @@ mod tests {
     use super::*;
     use crate::model::default_model::default_model;
 
-    /// The coarse-pose objective of `labels` under `options` (and how many points it fits).
-    fn coarse_of(labels: &[PointLabel], options: &InitOptions) -> (usize, Objective<'static>) {
+    /// The coarse-pose fit's labelled problem for `labels` under `options`: how many of its
+    /// points are skin, and its objective.
+    fn coarse_of(
+        labels: &[PointLabel],
+        options: &InitOptions,
+    ) -> Option<(usize, Objective<'static>)> {
         let points: Vec<DVec3> = (0..labels.len())
             .map(|i| DVec3::new(i as f64 * 0.01, (i % 7) as f64 * 0.1, 0.0))
             .collect();
@@ -474,14 +573,13 @@ mod tests {
             scales: options.scales,
             ..Objective::default()
         };
-        let all_skin = |n: usize| FitScan::all_skin(scan.subsample(n).points());
-        let (fitted, objective) = coarse_problem(&scan, objective, options, all_skin).unwrap();
+        let (fitted, objective) = coarse_problem(&scan, objective, options)?;
         assert!(fitted.len() <= options.coarse_points);
-        (fitted.skin_count(), objective)
+        Some((fitted.skin_count(), objective))
     }
 
     #[test]
-    fn the_coarse_fit_keeps_labelled_cloth_outside_and_draws_it_as_before() {
+    fn the_labelled_coarse_fit_keeps_cloth_outside_and_draws_it_as_before() {
         let options = InitOptions {
             coarse_points: 40,
             ..InitOptions::default()
@@ -495,24 +593,20 @@ mod tests {
                 }
             })
             .collect();
-        let (skin, o) = coarse_of(&mixed, &options);
+        let (skin, o) = coarse_of(&mixed, &options).expect("a labelled scan");
         assert!(skin > 0 && skin < 40, "the labels are kept: {skin} skin");
         assert_eq!(o.weights.outside, options.outside_weight);
         assert_eq!(o.weights.fit, options.weights.skin * options.cloth_weight);
         assert_eq!(o.scales.fit, options.scales.skin);
         assert_eq!(o.weights.skin, options.weights.skin);
 
-        // All cloth, or the term off: every point as skin, the objective as the short fits'.
-        let all_cloth = vec![PointLabel::Cloth; 100];
+        // All cloth, or the term off: only the all-skin coarse fit.
         let off = InitOptions {
             outside_weight: 0.0,
             ..options
         };
-        for (labels, options) in [(&all_cloth, &options), (&mixed, &off)] {
-            let (skin, o) = coarse_of(labels, options);
-            assert_eq!(skin, 40);
-            assert_eq!((o.weights.outside, o.weights.fit), (0.0, 0.0));
-        }
+        assert!(coarse_of(&vec![PointLabel::Cloth; 100], &options).is_none());
+        assert!(coarse_of(&mixed, &off).is_none());
     }
 
     #[test]
