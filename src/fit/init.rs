@@ -416,11 +416,15 @@ pub fn initialise(
     // limb that must pass the cloth's points to reach its place (a deep squat).
     let all_skin = prepare(options.coarse_points)?;
     let mut skin_state = state.clone();
-    coarse_fit(
+    let coarse_problem_on = |scan, objective| Problem {
         model,
-        &all_skin,
+        scan,
         objective,
         free,
+        stage: FitStage::CoarsePose,
+    };
+    coarse_fit(
+        coarse_problem_on(&all_skin, objective),
         options,
         &mut skin_state,
         ws,
@@ -434,23 +438,14 @@ pub fn initialise(
         }
         Some((labelled, labelled_objective)) => {
             let labelled_end = coarse_fit(
-                model,
-                &labelled,
-                labelled_objective,
-                free,
+                coarse_problem_on(&labelled, labelled_objective),
                 options,
                 &mut state,
                 ws,
                 progress,
                 &mut report,
             )?;
-            let judge = Problem {
-                model,
-                scan: &labelled,
-                objective: one_way(labelled_objective),
-                free,
-                stage: FitStage::CoarsePose,
-            };
+            let judge = coarse_problem_on(&labelled, one_way(labelled_objective));
             let evaluate = SolverOptions {
                 max_iterations: 0,
                 ..SolverOptions::default()
@@ -488,27 +483,16 @@ pub fn initialise(
     Ok((state, report))
 }
 
-/// The coarse-pose fit on `scan` under `objective` from `state`: the two-way iterations, then
-/// the scan-to-model ones; its stages go into `report`. The last stage's final energy.
-#[allow(clippy::too_many_arguments)]
+/// The coarse-pose fit of `problem` from `state`: the two-way iterations, then the
+/// scan-to-model ones; its stages go into `report`. The last stage's final energy.
 fn coarse_fit(
-    model: &BodyModel,
-    scan: &FitScan,
-    objective: Objective,
-    free: FreeVariables,
+    problem: Problem,
     options: &InitOptions,
     state: &mut FitState,
     ws: &mut Workspace,
     progress: &mut dyn Progress,
     report: &mut InitReport,
 ) -> Result<f64, FitError> {
-    let problem = Problem {
-        model,
-        scan,
-        objective,
-        free,
-        stage: FitStage::CoarsePose,
-    };
     let solver = SolverOptions {
         max_iterations: options.two_way_iterations,
         ..SolverOptions::default()
@@ -517,7 +501,7 @@ fn coarse_fit(
         .stages
         .push(minimize(&problem, state, &solver, ws, progress)?);
     let problem = Problem {
-        objective: one_way(objective),
+        objective: one_way(problem.objective),
         ..problem
     };
     let solver = SolverOptions {
@@ -605,7 +589,7 @@ mod tests {
             outside_weight: 0.0,
             ..options
         };
-        assert!(coarse_of(&vec![PointLabel::Cloth; 100], &options).is_none());
+        assert!(coarse_of(&[PointLabel::Cloth; 100], &options).is_none());
         assert!(coarse_of(&mixed, &off).is_none());
     }
 
