@@ -314,10 +314,9 @@ fn main() {
                 (min_y(&fit.posed) - floor_y) * 1e3
             );
             if let Some(f) = &fit.floor {
-                let floor_label = |l: u8| l == 2;
                 let (mut floor_kept, mut body_dropped) = (0, 0);
                 for (p, &l) in truth.scan.positions.iter().zip(&truth.scan.labels) {
-                    match (floor_label(l), f.is_floor(*p)) {
+                    match (l == 2, f.is_floor(*p)) {
                         (true, false) => floor_kept += 1,
                         (false, true) if l <= 1 => body_dropped += 1,
                         _ => {}

@@ -97,6 +97,18 @@ fn clothed_body_stays_inside_the_cloth_and_beats_a_naive_fit() {
             &mut NoProgress,
         )
         .unwrap();
+        // Labelled skin and cloth: both coarse fits ran, and the lower end under the labelled
+        // objective won.
+        let coarse = fit
+            .init
+            .as_ref()
+            .unwrap()
+            .coarse_energies
+            .expect("two coarse fits");
+        assert!(
+            coarse.labelled.is_finite() && coarse.all_skin.is_finite(),
+            "{coarse:?}"
+        );
         // The scan's floor is found and only its points (and the lowest centimetre of the
         // feet) dropped.
         let floor = fit.floor.expect("the synthetic floor is found");
@@ -303,6 +315,8 @@ fn a_deep_squat_is_initialised_crouching() {
         report.crouched
     );
     assert!(report.crouched && !plain.crouched);
+    // Every point is skin: one coarse fit, nothing to judge between.
+    assert!(report.coarse_energies.is_none());
     assert!(report.crouch_energy.is_some() && plain.crouch_energy.is_none());
     // Measured: 8.3 mm against 16.0 (the model-only start; the free-form stages follow).
     assert!(

@@ -414,8 +414,6 @@ pub fn initialise(
     // On a labelled scan the all-skin coarse fit runs too, and the end that is lower under the
     // labelled objective wins: E_outside keeps a skirt's legs out of it, but it also holds a
     // limb that must pass the cloth's points to reach its place (a deep squat).
-    let all_skin = prepare(options.coarse_points)?;
-    let mut skin_state = state.clone();
     let coarse_problem_on = |scan, objective| Problem {
         model,
         scan,
@@ -423,51 +421,49 @@ pub fn initialise(
         free,
         stage: FitStage::CoarsePose,
     };
-    coarse_fit(
-        coarse_problem_on(&all_skin, objective),
-        options,
-        &mut skin_state,
-        ws,
-        progress,
-        &mut report,
-    )?;
-    let coarse = match coarse_problem(scan, objective, options) {
-        None => {
-            state = skin_state;
-            all_skin
-        }
-        Some((labelled, labelled_objective)) => {
-            let labelled_end = coarse_fit(
-                coarse_problem_on(&labelled, labelled_objective),
-                options,
-                &mut state,
-                ws,
-                progress,
-                &mut report,
-            )?;
-            let judge = coarse_problem_on(&labelled, one_way(labelled_objective));
-            let evaluate = SolverOptions {
-                max_iterations: 0,
-                ..SolverOptions::default()
-            };
-            let mut judged = skin_state.clone();
-            let skin_judged = minimize(&judge, &mut judged, &evaluate, ws, progress)?
-                .energies
-                .total();
-            report.coarse_energies = Some(CoarseEnergies {
-                labelled: labelled_end,
-                all_skin: skin_judged,
-            });
-            if skin_judged < labelled_end {
-                state = skin_state;
-            } else {
-                // The workspace holds the judged body's surface: the winner's again for the check.
-                minimize(&judge, &mut state.clone(), &evaluate, ws, progress)?;
-            }
-            labelled
-        }
+    let all_skin = prepare(options.coarse_points)?;
+    let Some((labelled, labelled_objective)) = coarse_problem(scan, objective, options) else {
+        let problem = coarse_problem_on(&all_skin, objective);
+        coarse_fit(problem, options, &mut state, ws, progress, &mut report)?;
+        return accept_coarse(model, state, report, &all_skin, options, ws);
     };
+    let mut skin_state = state.clone();
+    let problem = coarse_problem_on(&all_skin, objective);
+    coarse_fit(problem, options, &mut skin_state, ws, progress, &mut report)?;
+    let problem = coarse_problem_on(&labelled, labelled_objective);
+    let labelled_end = coarse_fit(problem, options, &mut state, ws, progress, &mut report)?;
+    let judge = coarse_problem_on(&labelled, one_way(labelled_objective));
+    let evaluate = SolverOptions {
+        max_iterations: 0,
+        ..SolverOptions::default()
+    };
+    let mut judged = skin_state.clone();
+    let skin_judged = minimize(&judge, &mut judged, &evaluate, ws, progress)?
+        .energies
+        .total();
+    report.coarse_energies = Some(CoarseEnergies {
+        labelled: labelled_end,
+        all_skin: skin_judged,
+    });
+    if skin_judged < labelled_end {
+        state = skin_state;
+    } else {
+        // The workspace holds the judged body's surface: the winner's again for the check.
+        minimize(&judge, &mut state.clone(), &evaluate, ws, progress)?;
+    }
+    accept_coarse(model, state, report, &labelled, options, ws)
+}
 
+/// `state` as the initialisation's result if its body, the one the workspace last evaluated,
+/// explains `coarse` (the coarse fit's points) within the acceptance limits.
+fn accept_coarse(
+    model: &BodyModel,
+    state: FitState,
+    mut report: InitReport,
+    coarse: &FitScan,
+    options: &InitOptions,
+    ws: &Workspace,
+) -> Result<(FitState, InitReport), FitError> {
     // Does the body explain the scan, and does the scan cover the body?
     let agreement = ScanAgreement::measure_with(
         ws.data.surface(),
