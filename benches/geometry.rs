@@ -11,7 +11,7 @@ use bodyfuse::geometry::{
     TraversalStack, TriMesh, VertexIndex,
 };
 use criterion::measurement::WallTime;
-use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
+use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkGroup, Criterion};
 use glam::DVec3;
 
 const QUERIES: usize = 150_000;
@@ -93,31 +93,32 @@ fn closest_points(c: &mut Criterion) {
         })
     });
     g.bench_function("warm_random_order", |b| {
-        b.iter(|| {
-            results.copy_from_slice(&previous_random);
-            index.closest_points(&s.random, &mut results);
-            black_box(&results);
-        })
+        b.iter_batched_ref(
+            || previous_random.clone(),
+            |results| index.closest_points(&s.random, results),
+            BatchSize::LargeInput,
+        )
     });
     g.bench_function("warm_morton_order", |b| {
-        b.iter(|| {
-            results.copy_from_slice(&previous_morton);
-            index.closest_points(&s.morton, &mut results);
-            black_box(&results);
-        })
+        b.iter_batched_ref(
+            || previous_morton.clone(),
+            |results| index.closest_points(&s.morton, results),
+            BatchSize::LargeInput,
+        )
     });
     g.bench_function("warm_morton_order_with_inside_test", |b| {
-        b.iter(|| {
-            results.copy_from_slice(&previous_morton);
-            index.closest_points(&s.morton, &mut results);
-            let inside = s
-                .morton
-                .iter()
-                .zip(&results)
-                .filter(|(q, r)| r.is_some_and(|r| index.is_inside(**q, &r)))
-                .count();
-            black_box(inside);
-        })
+        b.iter_batched_ref(
+            || previous_morton.clone(),
+            |results| {
+                index.closest_points(&s.morton, results);
+                s.morton
+                    .iter()
+                    .zip(results.iter())
+                    .filter(|(q, r)| r.is_some_and(|r| index.is_inside(**q, &r)))
+                    .count()
+            },
+            BatchSize::LargeInput,
+        )
     });
     parry_reference(&mut g, &s);
     // Sorting the scan once per frame makes it coherent (the fitting's recommended order).
