@@ -277,6 +277,7 @@ fn run_pipeline(
                 max_median_distance: 0.006,
                 min_coverage: 0.95,
                 near: 0.03,
+                min_joint_coverage: 0.0,
             })
         }
         Some(other) => panic!("--restart never|poor|helping|always, not {other}"),

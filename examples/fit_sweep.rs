@@ -8,7 +8,8 @@
 //! and drops a floor kept as cloth itself), `outliers=drop|cloth` (the outliers alone), and
 //! the options: `sigma_fit`, `sigma_skin` (mm), `w_skin`, `w_out`, `w_fit`, `w_cpl`, `w_prior`,
 //! `model_points`, `sub_points`, `sub_iters`, `full_iters`, `two_way_iters`, `coarse_iters`,
-//! `init_outside` (the initialisation's coarse-pose E_outside weight), `crouch=0|1`
+//! `init_outside` (the initialisation's coarse-pose E_outside weight), `joint_cover` (the
+//! least accepted coverage of a joint's skin, `AgreementLimits::min_joint_coverage`), `crouch=0|1`
 //! (the initialisation's crouch hypothesis), `footwear=auto|shoes|barefoot`, `gaps=1` (print the feet's gap, `fit::footwear`, on
 //! the initialisation's, the model-only and the final body; -1: feet not seen).
 //! Prints, per scan, the paper's error (every ground-truth vertex to the result surface, mm)
@@ -167,6 +168,10 @@ fn main() {
     }
     if let Some(v) = num("init_outside") {
         options.init.outside_weight = v;
+    }
+    if let Some(v) = num("joint_cover") {
+        options.acceptance.min_joint_coverage = v;
+        options.init.acceptance.min_joint_coverage = v;
     }
     if let Some(v) = num("coarse_points") {
         options.init.coarse_points = v as usize;
@@ -353,12 +358,17 @@ fn main() {
         let (mo, mo_signed) = surface_error(model, &posed(model, &fit.model_only), &truth.body);
         let e = &fit.energies;
         println!(
-            "{spec:32} model-only {mo:5.2} ({mo_signed:+5.2}) full {full:5.2} ({full_signed:+5.2}) mm  inside {:5.2} %  E out/total {:.3}  {seconds:.1} s  (scan median {:.1} mm, {:.0} % of the scan and {:.0} % of the body near)",
+            "{spec:32} model-only {mo:5.2} ({mo_signed:+5.2}) full {full:5.2} ({full_signed:+5.2}) mm  inside {:5.2} %  E out/total {:.3}  {seconds:.1} s  (scan median {:.1} mm, {:.0} % of the scan and {:.0} % of the body near, the least {})",
             100.0 * fit.inside_fraction,
             e.outside / e.total(),
             fit.agreement.median_distance * 1e3,
             100.0 * fit.agreement.scan_coverage,
             100.0 * fit.agreement.body_coverage,
+            fit.agreement.worst_joint.map_or_else(String::new, |w| format!(
+                "{} {:.0} %",
+                model.skeleton().names()[w.joint],
+                100.0 * w.coverage
+            )),
         );
         sum_mo += mo;
         sum_full += full;

@@ -52,7 +52,9 @@ pub struct InitOptions {
     pub scales: RobustScales,
     /// Fewest usable scan points.
     pub min_points: usize,
-    /// What the coarse fit's body must meet to be accepted.
+    /// What the coarse fit's body must meet to be accepted. Its joints are not judged by
+    /// default (`min_joint_coverage` 0): a coarse arm a little off its place is the later fits'
+    /// to mend, and the sequence's first alignment starts from it.
     pub acceptance: AgreementLimits,
     /// Also try a crouching body (the `crouch` preset) at the facing the standing hypotheses
     /// chose, its shape held in the short fit (freed, it explains a squat by a wrong body): a
@@ -101,7 +103,10 @@ impl Default for InitOptions {
                 model_to_scan: 0.05,
             },
             min_points: 300,
-            acceptance: AgreementLimits::default(),
+            acceptance: AgreementLimits {
+                min_joint_coverage: 0.0,
+                ..AgreementLimits::default()
+            },
             crouch: true,
             cloth_weight: 0.1,
             outside_weight: 100.0,
@@ -471,10 +476,15 @@ fn accept_coarse(
         &model.data().triangles,
         coarse.points(),
         options.acceptance.near,
+        &options.acceptance.judged_joints(model),
     )?;
     report.agreement = Some(agreement);
     agreement
-        .check(&options.acceptance, "the best body")
+        .check_named(
+            &options.acceptance,
+            "the best body",
+            model.skeleton().names(),
+        )
         .map_err(FitError::InitialisationFailed)?;
     Ok((state, report))
 }

@@ -289,9 +289,14 @@ pub fn fit_from_state(
         &scan,
         options.acceptance_points,
         options.acceptance.near,
+        &options.acceptance.judged_joints(model),
     )?;
     agreement
-        .check(&options.acceptance, "the fitted body")
+        .check_named(
+            &options.acceptance,
+            "the fitted body",
+            model.skeleton().names(),
+        )
         .map_err(FitError::PoorFit)?;
     Ok(SingleFrameFit {
         agreement,

@@ -296,6 +296,7 @@ fn from_previous(
             scan,
             o.check_points,
             limits.near,
+            &[],
         )?
         .check(limits, "the body")
         .is_err())
@@ -606,7 +607,7 @@ fn accept(
     let posed = PosedBody::new(model, state.template_ref(), &state.beta, &state.pose).vertices;
     let check = options.alignment.check_points;
     let triangles = &model.data().triangles;
-    let median = ScanAgreement::measure_subsample(body, &posed, triangles, scan, check, 0.03)
+    let median = ScanAgreement::measure_subsample(body, &posed, triangles, scan, check, 0.03, &[])
         .map_err(|e| e.to_string())?
         .median_distance;
     if !(median <= options.alignment.max_median_distance) {

@@ -76,7 +76,15 @@ pub fn fusion_agreement(
     near: f64,
 ) -> Result<ScanAgreement, FitError> {
     let triangles = &model.data().triangles;
-    ScanAgreement::measure_subsample(surface, vertices, triangles, scan, AGREEMENT_POINTS, near)
+    ScanAgreement::measure_subsample(
+        surface,
+        vertices,
+        triangles,
+        scan,
+        AGREEMENT_POINTS,
+        near,
+        &[],
+    )
 }
 
 /// The weight of Eq. 7's shape prior when the fusion scan has skin points

@@ -810,6 +810,7 @@ mod tests {
             max_median_distance: 0.006,
             min_coverage: 0.95,
             near: 0.03,
+            min_joint_coverage: 0.0,
         };
         let poor = Restart::WhenPoor(limits);
         let skipped = record(Previous, None);

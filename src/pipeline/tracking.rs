@@ -107,7 +107,7 @@ pub fn track_frame(
     let even = scan.subsample(o.check_points);
     let (triangles, near) = (&model.data().triangles, o.acceptance.near);
     let measure = |body: &[DVec3], surface| {
-        ScanAgreement::measure_with(surface, body, triangles, even.points(), near)
+        ScanAgreement::measure_with(surface, body, triangles, even.points(), near, &[])
     };
     let agreement = measure(&posed, ws.data.surface())?;
     let tracked = TrackedFrame {
