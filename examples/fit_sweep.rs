@@ -9,7 +9,8 @@
 //! the options: `sigma_fit`, `sigma_skin` (mm), `w_skin`, `w_out`, `w_fit`, `w_cpl`, `w_prior`,
 //! `model_points`, `sub_points`, `sub_iters`, `full_iters`, `two_way_iters`, `coarse_iters`,
 //! `init_outside` (the initialisation's coarse-pose E_outside weight), `joint_cover` (the
-//! least accepted coverage of a joint's skin, `AgreementLimits::min_joint_coverage`), `crouch=0|1`
+//! least accepted coverage of a joint's skin, `AgreementLimits::min_joint_coverage`), `rivals` (the
+//! initialisation's `rival_ratio`; 1: only the lowest facing tries the arm stances), `crouch=0|1`
 //! (the initialisation's crouch hypothesis), `footwear=auto|shoes|barefoot`, `gaps=1` (print the feet's gap, `fit::footwear`, on
 //! the initialisation's, the model-only and the final body; -1: feet not seen).
 //! Prints, per scan, the paper's error (every ground-truth vertex to the result surface, mm)
@@ -168,6 +169,9 @@ fn main() {
     }
     if let Some(v) = num("init_outside") {
         options.init.outside_weight = v;
+    }
+    if let Some(v) = num("rivals") {
+        options.init.rival_ratio = v;
     }
     if let Some(v) = num("joint_cover") {
         options.acceptance.min_joint_coverage = v;

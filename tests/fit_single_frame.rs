@@ -324,3 +324,30 @@ fn a_deep_squat_is_initialised_crouching() {
         "{crouched:.2} mm vs {standing:.2} mm"
     );
 }
+
+/// With the arms out of place (the shoulders mill) a body facing backwards, its feet pointing
+/// back out of the scan, can win the facings' short fits. The facings near the lowest also try
+/// the arm stances (`InitOptions::rival_ratio`) and the right one wins; the backward body fails
+/// the agreement check on a foot the scan does not cover.
+#[test]
+fn a_facing_close_behind_the_lowest_also_tries_the_arm_stances() {
+    let model = default_model();
+    let config = SynthConfig::scanned("shortlong", "shoulders_mill", 30, 20_000);
+    let truth = Generator::new(model, config).unwrap().frame(6);
+    let labels = fit_labels(&truth.scan.labels);
+    let scan = FitScan::new(&truth.scan.positions, Some(&labels)).unwrap();
+    let fit = |rival_ratio| {
+        let mut options = SingleFrameOptions::default();
+        options.init.rival_ratio = rival_ratio;
+        fit_single_frame(model, &scan, &options, &mut NoProgress)
+    };
+    let lowest_only = fit(1.0).unwrap_err().to_string();
+    assert!(
+        lowest_only.contains("outside the scan at the") && lowest_only.contains("foot"),
+        "{lowest_only}"
+    );
+    let with_rivals = fit(InitOptions::default().rival_ratio).unwrap();
+    let error = surface_rms_mm(model, &with_rivals.posed, &truth.body);
+    // Measured: 2.81 mm (release, `fit_sweep`).
+    assert!(error < 4.0, "{error:.2} mm");
+}

@@ -56,6 +56,11 @@ pub struct InitOptions {
     /// default (`min_joint_coverage` 0): a coarse arm a little off its place is the later fits'
     /// to mend, and the sequence's first alignment starts from it.
     pub acceptance: AgreementLimits,
+    /// The facings whose short-fit energy is within this factor of the lowest also try the arm
+    /// stances (unless the crouch won), and the lowest end wins; 1 tries only the lowest. Over
+    /// 160 swept frames a facing backwards won the short fits by 1.02-1.36 where it won, the
+    /// right one by 1.4-20.
+    pub rival_ratio: f64,
     /// Also try a crouching body (the `crouch` preset) at the facing the standing hypotheses
     /// chose, its shape held in the short fit (freed, it explains a squat by a wrong body): a
     /// deep-squat scan is otherwise taken for a short person bent over. A sequence's first frame
@@ -107,6 +112,7 @@ impl Default for InitOptions {
                 min_joint_coverage: 0.0,
                 ..AgreementLimits::default()
             },
+            rival_ratio: 1.5,
             crouch: true,
             cloth_weight: 0.1,
             outside_weight: 100.0,
@@ -248,6 +254,12 @@ fn crouched_state(
     Some(state)
 }
 
+/// Sorts the hypotheses lowest energy first (ties keep their order) and returns the first's yaw.
+fn lowest_first(hypotheses: &mut [(f64, FitState, f64, bool)]) -> f64 {
+    hypotheses.sort_by(|a, b| a.0.total_cmp(&b.0));
+    hypotheses[0].2
+}
+
 /// An arm stance tried by the initialisation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum ArmStance {
@@ -360,7 +372,8 @@ pub fn initialise(
         max_iterations: options.hypothesis_iterations,
         ..SolverOptions::default()
     };
-    let mut best: Option<(f64, FitState)> = None;
+    // Each hypothesis: its energy after the short fit, its state, its yaw, whether crouched.
+    let mut hypotheses: Vec<(f64, FitState, f64, bool)> = Vec::new();
     let n_hyp = options.yaw_hypotheses.max(1);
     for h in 0..n_hyp {
         let yaw = options.yaw_offset + std::f64::consts::TAU * h as f64 / n_hyp as f64;
@@ -369,43 +382,54 @@ pub fn initialise(
         let e = stage.energies.total();
         report.hypotheses.push((yaw, e));
         report.stages.push(stage);
-        if best.as_ref().is_none_or(|(b, _)| e < *b) {
-            report.yaw = yaw;
-            best = Some((e, state));
-        }
+        hypotheses.push((e, state, yaw, false));
     }
+    let standing_yaw = lowest_first(&mut hypotheses);
     if options.crouch {
         // At the standing hypotheses' facing (the torso and head tell it in a crouch too), with
-        // the shape held.
-        if let Some(mut state) = crouched_state(model, height, report.yaw, floor, centre) {
+        // the shape held. When it wins it goes on alone.
+        if let Some(mut state) = crouched_state(model, height, standing_yaw, floor, centre) {
             let held = short_fit(FreeVariables::pose_only(model));
             let stage = minimize(&held, &mut state, &short, ws, progress)?;
             let e = stage.energies.total();
             report.crouch_energy = Some(e);
             report.stages.push(stage);
-            if best.as_ref().is_none_or(|(b, _)| e < *b) {
-                report.crouched = true;
-                best = Some((e, state));
+            if e < hypotheses[0].0 {
+                hypotheses = vec![(e, state, standing_yaw, true)];
             }
         }
     }
-    let (mut best_energy, mut state) = best.expect("at least one hypothesis");
     // Arm hypotheses: a raised or horizontal arm far from the rest pose's is out of the robust
-    // terms' reach, so each arm also tries the T and the raised stance.
-    for side in ["left", "right"] {
-        for stance in [ArmStance::Horizontal, ArmStance::Raised] {
-            let Some(mut trial) = with_arm(model, &state, side, stance) else {
-                continue;
-            };
-            let stage = minimize(&short_fit(free), &mut trial, &short, ws, progress)?;
-            let e = stage.energies.total();
-            report.stages.push(stage);
-            if e < best_energy {
-                best_energy = e;
-                state = trial;
+    // terms' reach, so each arm also tries the T and the raised stance. They run on every
+    // facing near the lowest: with the arms out of place, a body facing backwards can end
+    // lower than the right one (its feet pointing back, out of the scan).
+    let lowest = hypotheses[0].0;
+    let mut best: Option<(f64, FitState)> = None;
+    for (energy, state, yaw, crouched) in hypotheses
+        .into_iter()
+        .filter(|h| h.0 <= options.rival_ratio * lowest)
+    {
+        let (mut best_energy, mut state) = (energy, state);
+        for side in ["left", "right"] {
+            for stance in [ArmStance::Horizontal, ArmStance::Raised] {
+                let Some(mut trial) = with_arm(model, &state, side, stance) else {
+                    continue;
+                };
+                let stage = minimize(&short_fit(free), &mut trial, &short, ws, progress)?;
+                let e = stage.energies.total();
+                report.stages.push(stage);
+                if e < best_energy {
+                    best_energy = e;
+                    state = trial;
+                }
             }
         }
+        if best.as_ref().is_none_or(|(b, _)| best_energy < *b) {
+            (report.yaw, report.crouched) = (yaw, crouched);
+            best = Some((best_energy, state));
+        }
     }
+    let (_, mut state) = best.expect("at least one hypothesis");
     let note = format!(
         "facing: yaw {:.0} degrees{} chosen among {} hypotheses",
         report.yaw.to_degrees(),
