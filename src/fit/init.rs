@@ -59,7 +59,8 @@ pub struct InitOptions {
     /// The facings whose short-fit energy is within this factor of the lowest also try the arm
     /// stances (unless the crouch won), and the lowest end wins; 1 tries only the lowest. Over
     /// 160 swept frames a facing backwards won the short fits by 1.02-1.36 where it won, the
-    /// right one by 1.4-20.
+    /// right one by 1.4-20. The sequence pipeline's alignment keeps 1
+    /// ([`crate::pipeline::AlignmentOptions`]).
     pub rival_ratio: f64,
     /// Also try a crouching body (the `crouch` preset) at the facing the standing hypotheses
     /// chose, its shape held in the short fit (freed, it explains a squat by a wrong body): a

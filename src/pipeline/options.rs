@@ -331,7 +331,14 @@ impl Default for AlignmentOptions {
         // wins on most frames, converges in 4): errors within -0.09 / +0.05 mm on six 20-frame
         // sequences of 40k points, about 0.2 s less per frame.
         Self {
-            init: InitOptions::default(),
+            // One facing tries the arm stances, as before stop 34: with the rival facings
+            // (`InitOptions::rival_ratio`) the skirt / hips sequence's first alignment (every
+            // point as skin) started from a wrong body, and Table 1's skirt / hips with colour
+            // went from 3.92 to 48.5 mm.
+            init: InitOptions {
+                rival_ratio: 1.0,
+                ..InitOptions::default()
+            },
             model_only_points: 10_000,
             model_only_solver: limits(7),
             subsample: 20_000,
