@@ -56,11 +56,12 @@ pub struct InitOptions {
     /// default (`min_joint_coverage` 0): a coarse arm a little off its place is the later fits'
     /// to mend, and the sequence's first alignment starts from it.
     pub acceptance: AgreementLimits,
-    /// The facings whose short-fit energy is within this factor of the lowest also try the arm
-    /// stances (unless the crouch won), and the lowest end wins; 1 tries only the lowest. Over
-    /// 160 swept frames a facing backwards won the short fits by 1.02-1.36 where it won, the
-    /// right one by 1.4-20. The sequence pipeline's alignment keeps 1
-    /// ([`crate::pipeline::AlignmentOptions`]).
+    /// When the lowest facing's body, after the arm stances, leaves a joint's skin under half
+    /// covered, the facings whose short-fit energy is within this factor of the lowest try the
+    /// arm stances too (unless the crouch won), and the lowest of their ends that covers every
+    /// joint replaces it; 1 never tries them. Over 160 swept frames a facing backwards won the
+    /// short fits by 1.02-1.36 where it won, the right one by 1.4-20. The sequence pipeline's
+    /// alignment keeps 1 ([`crate::pipeline::AlignmentOptions`]).
     pub rival_ratio: f64,
     /// Also try a crouching body (the `crouch` preset) at the facing the standing hypotheses
     /// chose, its shape held in the short fit (freed, it explains a squat by a wrong body): a
@@ -255,6 +256,29 @@ fn crouched_state(
     Some(state)
 }
 
+/// Whether the model-only body of `state` leaves no joint's skin under half covered by `scan`
+/// (the default [`AgreementLimits::min_joint_coverage`], [`ScanAgreement::worst_joint`]).
+fn joints_covered(
+    model: &BodyModel,
+    state: &FitState,
+    scan: &FitScan,
+    joints: &[usize],
+) -> Result<bool, FitError> {
+    let body = posed_vertices(model, &state.beta, &state.pose);
+    let limits = AgreementLimits::default();
+    let agreement = ScanAgreement::measure_with(
+        None,
+        &body,
+        &model.data().triangles,
+        scan.points(),
+        limits.near,
+        joints,
+    )?;
+    Ok(agreement
+        .worst_joint
+        .is_none_or(|w| w.coverage >= limits.min_joint_coverage))
+}
+
 /// Sorts the hypotheses lowest energy first (ties keep their order) and returns the first's yaw.
 fn lowest_first(hypotheses: &mut [(f64, FitState, f64, bool)]) -> f64 {
     hypotheses.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -401,16 +425,14 @@ pub fn initialise(
         }
     }
     // Arm hypotheses: a raised or horizontal arm far from the rest pose's is out of the robust
-    // terms' reach, so each arm also tries the T and the raised stance. They run on every
-    // facing near the lowest: with the arms out of place, a body facing backwards can end
-    // lower than the right one (its feet pointing back, out of the scan).
-    let lowest = hypotheses[0].0;
-    let mut best: Option<(f64, FitState)> = None;
-    for (energy, state, yaw, crouched) in hypotheses
-        .into_iter()
-        .filter(|h| h.0 <= options.rival_ratio * lowest)
-    {
-        let (mut best_energy, mut state) = (energy, state);
+    // terms' reach, so each arm also tries the T and the raised stance.
+    let arm_stances = |energy: f64,
+                       mut state: FitState,
+                       ws: &mut Workspace,
+                       progress: &mut dyn Progress,
+                       report: &mut InitReport|
+     -> Result<(f64, FitState), FitError> {
+        let mut best_energy = energy;
         for side in ["left", "right"] {
             for stance in [ArmStance::Horizontal, ArmStance::Raised] {
                 let Some(mut trial) = with_arm(model, &state, side, stance) else {
@@ -425,12 +447,31 @@ pub fn initialise(
                 }
             }
         }
-        if best.as_ref().is_none_or(|(b, _)| best_energy < *b) {
-            (report.yaw, report.crouched) = (yaw, crouched);
-            best = Some((best_energy, state));
+        Ok((best_energy, state))
+    };
+    let mut hypotheses = hypotheses.into_iter();
+    let (lowest, first, yaw, crouched) = hypotheses.next().expect("at least one hypothesis");
+    (report.yaw, report.crouched) = (yaw, crouched);
+    let (_, mut state) = arm_stances(lowest, first, ws, progress, &mut report)?;
+    // A body facing backwards, its feet pointing back out of the scan, can win the short fits
+    // while the right facing's arms are out of place. When the winner leaves a joint's skin
+    // uncovered, the facings near it try the arm stances too, and the lowest of their ends that
+    // covers every joint replaces it.
+    let joints = model.data().skin.dominant_joints();
+    if options.rival_ratio > 1.0 && !joints_covered(model, &state, &small, &joints)? {
+        let mut replacement: Option<(f64, FitState, f64)> = None;
+        for (energy, rival, yaw, _) in hypotheses.filter(|h| h.0 <= options.rival_ratio * lowest) {
+            let (e, rival) = arm_stances(energy, rival, ws, progress, &mut report)?;
+            if replacement.as_ref().is_none_or(|r| e < r.0)
+                && joints_covered(model, &rival, &small, &joints)?
+            {
+                replacement = Some((e, rival, yaw));
+            }
+        }
+        if let Some((_, rival, yaw)) = replacement {
+            (report.yaw, report.crouched, state) = (yaw, false, rival);
         }
     }
-    let (_, mut state) = best.expect("at least one hypothesis");
     let note = format!(
         "facing: yaw {:.0} degrees{} chosen among {} hypotheses",
         report.yaw.to_degrees(),
