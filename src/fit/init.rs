@@ -457,8 +457,12 @@ pub fn initialise(
     // while the right facing's arms are out of place. When the winner leaves a joint's skin
     // uncovered, the facings near it try the arm stances too, and the lowest of their ends that
     // covers every joint replaces it.
-    let joints = model.data().skin.dominant_joints();
-    if options.rival_ratio > 1.0 && !joints_covered(model, &state, &small, &joints)? {
+    let joints = if options.rival_ratio > 1.0 {
+        model.data().skin.dominant_joints()
+    } else {
+        Vec::new()
+    };
+    if !joints.is_empty() && !joints_covered(model, &state, &small, &joints)? {
         let mut replacement: Option<(f64, FitState, f64)> = None;
         for (energy, rival, yaw, _) in hypotheses.filter(|h| h.0 <= options.rival_ratio * lowest) {
             let (e, rival) = arm_stances(energy, rival, ws, progress, &mut report)?;
