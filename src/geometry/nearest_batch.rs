@@ -101,9 +101,9 @@ impl SurfaceIndex {
         }
     }
 
-    /// Completes `search` over the collected leaves in three branch-free passes where it can:
-    /// the leaves whose boxes and bounding discs are within the bound, their triangles that pass the f32
-    /// prefilter, then the exact evaluation of those, nearest first.
+    /// Completes `search` over the collected leaves in branch-free passes where it can: the
+    /// leaves whose boxes are within the bound, their triangles that pass the f32 prefilter,
+    /// then the exact evaluation of those, nearest first.
     fn scan_candidates(
         &self,
         search: &mut Search,
@@ -137,17 +137,12 @@ impl SurfaceIndex {
                 n_near += (hits >> lane & 1) as usize;
             }
         }
-        // Compacted in place: the leaves whose bounding discs pass too.
-        let mut n_disc = 0;
-        for k in 0..n_near {
-            let leaf = near[k];
-            near[n_disc] = leaf;
-            n_disc += search.disc_may_beat(self, leaf as usize) as usize;
-        }
+        // No disc test here: on the warm batch it cost more than the packets it saved (stop 34:
+        // 0.92 of the time without it, median of 7 alternating pairs).
         let passed = &mut scratch.triangles;
-        passed.resize(4 * n_disc, Prefiltered::default());
+        passed.resize(4 * n_near, Prefiltered::default());
         let mut n = 0;
-        for &leaf in &near[..n_disc] {
+        for &leaf in &near[..n_near] {
             n = search.prefilter_leaf(self, leaf as usize, passed, n);
         }
         search.evaluate(self, &passed[..n]);
